@@ -7,6 +7,8 @@ balanced truncation, frequency-response grids, and the theory's closed forms (re
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import control as ct
 import numpy as np
 import pytest
@@ -390,3 +392,33 @@ def test_section_order_scan_picks_smallest_passing_order():
     N = ct.feedback(K, ct.ss(problem.uncertain.nominal)[0, 0], sign=-1)
     Nr = ct.feedback(chosen.reduction.reduced, ct.ss(problem.uncertain.nominal)[0, 0], sign=-1)
     assert np.all(ct.poles(N).real < 0) and np.all(ct.poles(Nr).real < 0)
+
+
+def test_dk_controller_with_hsv_at_rounding_level_reduces_on_every_order():
+    # A 22-state D-K controller of the SCARA study whose stable part has Hankel singular values
+    # down to 1.3e-13 and 1.1e-13 (relative 7e-15). Before the √eps reliability threshold of the
+    # constant-term step, the order-3 approximation's second all-pass dilation had a pole at
+    # +2e5 (theory: stable), SB03OD warned and the factor was garbage; which orders failed
+    # changed with the OpenBLAS kernel. Every order must now reduce with no warning (pytest
+    # turns warnings into errors here), within Glover's bounds, verified by an independent norm.
+    z = np.load(Path(__file__).with_name("data") / "dk_controller_tiny_hsv.npz")
+    K = ct.ss(z["A"], z["B"], z["C"], z["D"])
+    w = np.logspace(-4, 5, 2000)
+    full = np.asarray(K(1j * w)).ravel()
+    for order in range(1, 9):
+        red = hankel_norm_approx(K, order)
+        assert red.order == order
+        assert red.error_lower_bound <= red.error_hinf * (1 + 1e-6)
+        assert red.error_hinf <= red.error_upper_bound * (1 + 1e-6)
+        grid_err = np.max(np.abs(full - np.asarray(red.reduced(1j * w)).ravel()))
+        assert grid_err <= red.error_hinf * (1 + 1e-6)  # a grid never exceeds the H∞ norm
+
+
+def test_gramian_of_an_unstable_realization_is_an_error_not_a_warning():
+    from robustctl.errors import SolverError
+    from robustctl.reduction.gramians import _lyap_factor
+
+    with pytest.raises(SolverError, match=r"not stable.*unstable: 1 pole"):
+        _lyap_factor(np.array([[1e-3, 0.0], [0.0, -1.0]]), np.ones((2, 1)), "T")
+    with pytest.raises(SolverError, match="marginal"):
+        _lyap_factor(np.array([[0.0, 1.0], [0.0, -1.0]]), np.ones((2, 1)), "T")

@@ -6,6 +6,7 @@ small Hankel singular values are not lost to the squaring of an explicit Gramian
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -13,6 +14,7 @@ import numpy as np
 from .._backends import require
 from .._threads import single_blas_thread
 from ..errors import SolverError
+from ..stability import pole_stability
 from ._common import Realization, as_continuous
 from ._split import additive_split, offset_test
 
@@ -29,12 +31,25 @@ class Balanced:
 
 
 def _lyap_factor(A: np.ndarray, F: np.ndarray, trans: str) -> np.ndarray:
-    """Triangular ``U`` with ``X = U U'`` (trans 'T', F is n×m) or ``X = U'U`` ('N', F m×n)."""
+    """Triangular ``U`` with ``X = U U'`` (trans 'T', F is n×m) or ``X = U'U`` ('N', F m×n).
+
+    ``A`` must be stable: the Gramian of a realization with a pole on or right of the imaginary
+    axis does not exist. That is checked here, from the poles with their rounding bands
+    (:mod:`robustctl.stability`), before SLICOT is called, so that an unstable input is an
+    error with a reason and never a factor computed past SB03OD's warning.
+    """
     slycot = require("slycot", "Gramian Cholesky factors (SB03OD)")
     n = A.shape[0]
     m = F.shape[1] if trans == "T" else F.shape[0]
     if n == 0 or m == 0:
         return np.zeros((n, n))
+    verdict = pole_stability(A)
+    if not verdict.stable:
+        raise SolverError(
+            "Gramian factor requested for a realization that is not stable "
+            f"({verdict.describe()}); Gramians exist only for stable systems: split off the "
+            "unstable part first (the reduction routines do this with `offset`)"
+        )
     # SB03OD wants op(F) with at most n rows; an R factor has the same product F'F (or F F').
     if m > n:
         R = np.linalg.qr(F.T if trans == "T" else F, mode="r")
@@ -45,7 +60,13 @@ def _lyap_factor(A: np.ndarray, F: np.ndarray, trans: str) -> np.ndarray:
     else:
         work[:m] = F
     try:
-        U, scale, _ = slycot.sb03od(n, m, A.copy(), np.zeros((n, n)), work, dico="C", trans=trans)
+        with warnings.catch_warnings():
+            # SB03OD reports "A not stable" or "nearly singular" as a warning and returns a
+            # factor anyway: with the warning raised here, such a factor is never used.
+            warnings.simplefilter("error", slycot.exceptions.SlycotResultWarning)
+            U, scale, _ = slycot.sb03od(
+                n, m, A.copy(), np.zeros((n, n)), work, dico="C", trans=trans
+            )
     except Exception as exc:  # slycot raises its own SlycotError subclasses
         raise SolverError(f"SLICOT SB03OD (Lyapunov Cholesky factor) failed: {exc}") from exc
     return np.triu(U[:n, :n]) / scale

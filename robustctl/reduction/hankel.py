@@ -24,6 +24,7 @@ import numpy as np
 
 from .._backends import require
 from ..errors import SolverError
+from ..stability import pole_stability
 from ._common import Realization, Reduction, distinct_sum, group_of
 from ._driver import StableReduction, reduce, tail
 from ._split import additive_split
@@ -55,18 +56,29 @@ def allpass_dilation(bal: Realization, hsv: np.ndarray, group: np.ndarray) -> Re
     return Realization(A, B, C, bal.D - sigma * U)
 
 
+# In a square-root balanced realization, rounding of size eps·σ1 in the Gramian factors becomes a
+# relative error of about eps·σ1/σ_i in the state of σ_i; Glover's dilation then divides by
+# σ_i² − σ². Below √eps·σ1 (1.5e-8 relative) the dilation of such states is rounding, not theory:
+# on a D-K controller with values 1.3e-13 and 1.1e-13 (relative 7e-15) it produced a pole at
+# +2e5 where theory guarantees stability, on some BLAS kernels and not others. Those values are
+# truncated instead (balanced-truncation bound 2σ_i each), which costs at most 2n√eps·σ1 of bound.
+RELIABLE_RTOL = float(np.sqrt(np.finfo(float).eps))
+
+
 def _constant_term(F: Realization, tol: float | None) -> tuple[np.ndarray, float]:
     """``D0`` and the bound ``β`` with ``‖F − D0‖∞ <= β`` for an antistable ``F``.
 
     ``β`` is the sum of the Hankel singular values removed step by step (each step is an exact
-    all-pass error) plus twice those truncated as non-minimal; in exact arithmetic it is the sum
-    of the distinct Hankel singular values of ``F(−s)``. Accumulating the values actually removed
-    keeps the bound valid when two values are close but not merged into one group.
+    all-pass error) plus twice those truncated as non-minimal or below :data:`RELIABLE_RTOL`;
+    in exact arithmetic it is at most the sum of the distinct Hankel singular values of
+    ``F(−s)``. Accumulating the values actually removed keeps the bound valid when two values are
+    close but not merged into one group.
     """
     H = Realization(-F.A, F.B, -F.C, F.D)  # F(−s), stable
     beta = 0.0
+    step_tol = max(RELIABLE_RTOL, 0.0 if tol is None else tol)
     while H.n:
-        bal = balance(H, max_order=H.n, tol=tol)
+        bal = balance(H, max_order=H.n, tol=step_tol)
         n = bal.n_minimal
         beta += 2.0 * float(np.sum(bal.hsv[n:]))
         if n == 0:
@@ -76,6 +88,14 @@ def _constant_term(F: Realization, tol: float | None) -> tuple[np.ndarray, float
         beta += float(np.mean(s[group]))
         # Removing the smallest value leaves Γ > 0: the dilation is stable, no antistable part.
         H = allpass_dilation(bal.sys, s, group)
+        verdict = pole_stability(H.A)
+        if not verdict.stable:
+            raise SolverError(
+                "hankel_norm_approx: the all-pass dilation that fixes the constant term is not "
+                f"stable ({verdict.describe()}), against theory: Hankel singular values near "
+                f"{float(np.mean(s[group])):.3e} cannot be separated numerically; try another "
+                "order or a larger `tol`"
+            )
     return H.D, beta
 
 

@@ -105,9 +105,27 @@ def _grid_map(robot: Robot, x, y, joints: tuple[int, int], q0) -> np.ndarray:
     return robot.manipulability(Q, axes="trans").reshape(X.shape)
 
 
-def _optimum(values: np.ndarray, x, y) -> tuple[float, float, float]:
-    r, c = np.unravel_index(np.argmax(values), values.shape)
-    return float(values[r, c]), float(x[c]), float(y[r])
+# Grid values within this relative distance of the maximum are ties: symmetric optima (θ2 and
+# θ2 ± π of the ABB arm) are equal in exact arithmetic and differ by rounding only, so which one
+# np.argmax returns changed with the BLAS kernel.
+_TIE_RTOL = 1e-9
+
+
+def _optimum(values: np.ndarray, x, y, *, period_x: float | None = None):
+    """Maximum of a grid map and its location, the same on every machine.
+
+    Among the grid points that tie with the maximum, the one with the smallest ``y``, then the
+    smallest ``x`` wrapped into ``[-period_x/2, period_x/2)``, is returned (its ``x`` wrapped
+    too): a symmetric optimum is reported by one canonical representative.
+    """
+    best = float(np.max(values))
+    rows, cols = np.nonzero(values >= best - _TIE_RTOL * abs(best))
+    xs = np.asarray(x, dtype=float)[cols]
+    if period_x is not None:
+        xs = (xs + period_x / 2) % period_x - period_x / 2
+    ys = np.asarray(y, dtype=float)[rows]
+    k = int(np.lexsort((np.round(xs, 12), ys))[0])
+    return best, float(xs[k]), float(ys[k])
 
 
 def _manipulability(k: int) -> tuple[dict, dict, list]:
@@ -115,7 +133,7 @@ def _manipulability(k: int) -> tuple[dict, dict, list]:
     th = np.linspace(-math.pi, math.pi, k)
     abb = presets.abb()
     mu_abb = _grid_map(abb, th, th, (1, 2), [0.0, 0.0, 0.0])
-    best, t2, t3 = _optimum(mu_abb, th, th)
+    best, t2, t3 = _optimum(mu_abb, th, th, period_x=math.pi)  # θ2 modulo π (Eq. 18)
     stan = presets.stanford()
     d3 = np.linspace(0.0, 1.0, k)
     mu_st = _grid_map(stan, th, d3, (1, 2), [0.0, 0.0, 0.5])

@@ -1,0 +1,174 @@
+"""Stability of a linear system decided from its poles, with a stated rounding band.
+
+Whether ``Re λ < 0`` holds is not a question floating point can answer for a pole that sits on or
+next to the imaginary axis: an integrator computes as ``±1e-17``, a D-scale pole at ``-1e-6`` next
+to a ``-1e4`` actuator pole is only known to ``≈ eps·‖A‖·κ(λ)``. Deciding such poles by the sign
+bit gives answers that flip with the BLAS kernel. Here every pole gets a *band* of uncertainty
+
+    band(λ) = max(rtol·|λ|,  c·n·eps·‖A_b‖₂·κ(λ))
+
+where ``A_b`` is ``A`` after diagonal balancing, ``κ(λ) = 1/|y*x|`` is the eigenvalue's condition
+number (unit left and right eigenvectors ``y``, ``x``; capped at ``1/√eps`` for defective ones,
+whose perturbation grows like ``√(eps‖A‖)``) and ``c = 10``. The first term is a damping-ratio
+floor (``rtol = 1e-9`` by default: a pole with damping below a billionth is called marginal); the
+second is the first-order perturbation bound of a backward-stable eigensolver, with a factor 10 of
+margin. A pole is
+
+- *stable* when ``Re λ < −band(λ)`` (continuous) or ``|λ| < 1 − band(λ)`` (discrete),
+- *unstable* when ``Re λ > +band(λ)`` (``|λ| > 1 + band``),
+- *borderline* otherwise: on the boundary to working precision (integrators, undamped modes, a
+  D-scale pole that rounding cannot place).
+
+A system is stable only when every pole is stable; a borderline pole makes it not stable and the
+verdict says ``borderline=True``, so that a caller can state the reason instead of picking a side.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+__all__ = ["StabilityVerdict", "pole_stability", "stability"]
+
+DEFAULT_RTOL = 1e-9  # damping-ratio floor: below it a pole is on the boundary
+_SAFETY = 10.0  # margin on the first-order eigenvalue perturbation bound
+_EPS = np.finfo(float).eps
+_KAPPA_CAP = 1.0 / np.sqrt(_EPS)  # defective eigenvalues: first-order theory does not apply
+
+
+@dataclass(frozen=True)
+class StabilityVerdict:
+    """Stability of a system from its poles.
+
+    Attributes
+    ----------
+    stable : bool
+        Every pole is stable beyond its band (and beyond ``margin``).
+    borderline : bool
+        Some pole lies within its rounding band of the stability boundary (or within ``margin``);
+        the answer there depends on rounding, not on the system.
+    n_unstable : int
+        Poles that are unstable beyond their band.
+    abscissa : float
+        Spectral abscissa ``max Re λ`` (continuous) or spectral radius (discrete); ``-inf``
+        (``0`` discrete) for a system without states.
+    worst_pole : complex or None
+        The pole that decides the verdict (largest ``Re λ + band`` or ``|λ| + band``).
+    band : float
+        The rounding band of ``worst_pole`` (``0`` without states).
+    discrete : bool
+        Whether the discrete-time (unit circle) criterion was used.
+    """
+
+    stable: bool
+    borderline: bool
+    n_unstable: int
+    abscissa: float
+    worst_pole: complex | None
+    band: float
+    discrete: bool = False
+
+    def __bool__(self) -> bool:
+        return self.stable
+
+    def describe(self) -> str:
+        """One line for a message or a log: the verdict and the deciding pole."""
+        if self.worst_pole is None:
+            return "stable (no states)"
+        p = f"pole {self.worst_pole:.6g} (rounding band {self.band:.2g})"
+        if self.stable:
+            return f"stable; least stable {p}"
+        if self.n_unstable:
+            return f"unstable: {self.n_unstable} pole(s) beyond rounding, worst {p}"
+        return f"marginal: {p} is on the stability boundary to working precision"
+
+
+def _poles_and_bands(A: np.ndarray, rtol: float) -> tuple[np.ndarray, np.ndarray]:
+    n = A.shape[0]
+    Ab, _ = scipy.linalg.matrix_balance(A, permute=False)
+    w, vl, vr = scipy.linalg.eig(Ab, left=True, right=True)
+    # unit-norm vectors from scipy; |y* x| small means an ill-conditioned eigenvalue
+    yx = np.abs(np.einsum("ij,ij->j", vl.conj(), vr))
+    with np.errstate(divide="ignore"):
+        kappa = np.minimum(np.where(yx > 0, 1.0 / yx, np.inf), _KAPPA_CAP)
+    norm = np.linalg.norm(Ab, 2) if n else 0.0
+    band = np.maximum(rtol * np.abs(w), _SAFETY * n * _EPS * norm * kappa)
+    return w, band
+
+
+def pole_stability(
+    A, *, discrete: bool = False, rtol: float = DEFAULT_RTOL, margin: float = 0.0
+) -> StabilityVerdict:
+    """Stability verdict of the state matrix ``A`` (see the module docstring for the bands).
+
+    Parameters
+    ----------
+    A : array_like, (n, n)
+        State matrix with finite entries.
+    discrete : bool
+        Unit-circle criterion instead of the left half-plane.
+    rtol : float
+        Damping-ratio floor of the band (keyword-only).
+    margin : float
+        Extra absolute margin a stable pole must keep: ``Re λ < −band − margin`` (``|λ| < 1 −
+        band − margin``). Poles inside it count as borderline.
+
+    Examples
+    --------
+    >>> pole_stability([[-1.0, 0.0], [0.0, -1e-6]]).stable
+    True
+    >>> v = pole_stability([[0.0, 1.0], [0.0, -2.0]])  # an integrator
+    >>> v.stable, v.borderline, v.n_unstable
+    (False, True, 0)
+    >>> pole_stability([[1e-3]]).n_unstable
+    1
+    """
+    A = np.atleast_2d(np.asarray(A, dtype=float))
+    if A.ndim != 2 or A.shape[0] != A.shape[1]:
+        from .errors import DimensionError
+
+        raise DimensionError(f"A must be a square matrix; got shape {A.shape}")
+    if not np.all(np.isfinite(A)):
+        from .errors import DimensionError
+
+        raise DimensionError("A has non-finite entries (nan or inf): no poles can be computed")
+    if A.shape[0] == 0:
+        return StabilityVerdict(True, False, 0, 0.0 if discrete else -np.inf, None, 0.0, discrete)
+    w, band = _poles_and_bands(A, rtol)
+    dist = (np.abs(w) - 1.0) if discrete else w.real  # signed distance past the boundary
+    unstable = dist > band
+    stable_p = dist < -(band + margin)
+    score = dist + band
+    k = int(np.argmax(score))
+    return StabilityVerdict(
+        stable=bool(np.all(stable_p)),
+        borderline=bool(np.any(~stable_p & ~unstable)),
+        n_unstable=int(np.count_nonzero(unstable)),
+        abscissa=float(np.max(np.abs(w)) if discrete else np.max(w.real)),
+        worst_pole=complex(w[k]),
+        band=float(band[k]),
+        discrete=discrete,
+    )
+
+
+def stability(sys, *, rtol: float = DEFAULT_RTOL, margin: float = 0.0) -> StabilityVerdict:
+    """Stability verdict of a ``control`` system (its realization's poles).
+
+    A state-space realization's poles include uncontrollable and unobservable modes: this is
+    internal stability of the realization, as a closed loop ``F_l(P, K)`` needs.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> stability(ct.tf([1.0], [1.0, 1.0])).stable
+    True
+    >>> stability(ct.tf([1.0], [1.0, -1.0])).describe()
+    'unstable: 1 pole(s) beyond rounding, worst pole 1+0j (rounding band 1e-09)'
+    """
+    import control as ct
+
+    ss = sys if isinstance(sys, ct.StateSpace) else ct.ss(sys)
+    discrete = bool(ss.dt)  # 0 or None: continuous; True or a sampling time: discrete
+    return pole_stability(np.asarray(ss.A), discrete=discrete, rtol=rtol, margin=margin)
