@@ -2,22 +2,27 @@
 
 Whether ``Re λ < 0`` holds is not a question floating point can answer for a pole that sits on or
 next to the imaginary axis: an integrator computes as ``±1e-17``, a D-scale pole at ``-1e-6`` next
-to a ``-1e4`` actuator pole is only known to ``≈ eps·‖A‖·κ(λ)``. Deciding such poles by the sign
-bit gives answers that flip with the BLAS kernel. Here every pole gets a *band* of uncertainty
+to a ``-1e4`` actuator pole is only known to the accuracy of the eigensolver. Deciding such poles
+by the sign bit gives answers that flip with the BLAS kernel. Here every pole gets a *band* of
+uncertainty, the largest of three terms:
 
-    band(λ) = max(rtol·|λ|,  c·n·eps·‖A_b‖₂·κ(λ))
+    band(λ) = max( rtol·|λ|,   eps·‖A_b‖₂·κ(λ),   10·eps·κ_c(λ) )
 
-where ``A_b`` is ``A`` after diagonal balancing, ``κ(λ) = 1/|y*x|`` is the eigenvalue's condition
-number (unit left and right eigenvectors ``y``, ``x``; capped at ``1/√eps`` for defective ones,
-whose perturbation grows like ``√(eps‖A‖)``) and ``c = 10``. The first term is a damping-ratio
-floor (``rtol = 1e-9`` by default: a pole with damping below a billionth is called marginal); the
-second is the first-order perturbation bound of a backward-stable eigensolver, with a factor 10 of
-margin. A pole is
+- ``rtol·|λ|``: a damping-ratio floor (``rtol = 1e-9`` by default: a pole with damping below a
+  billionth is called marginal, whatever its size);
+- ``eps·‖A_b‖₂·κ(λ)``: the first-order effect of the eigensolver's backward error, which is
+  normwise in the diagonally balanced matrix ``A_b`` that LAPACK works on; ``κ(λ) = 1/|y*x|``
+  with unit left and right eigenvectors (capped at ``1/√eps`` for defective eigenvalues);
+- ``10·eps·κ_c(λ)`` with ``κ_c = |y|ᵀ|A||x| / |y*x|``: the first-order effect of an elementwise
+  relative perturbation ``|E| ≤ eps·|A|`` of the data, which is what forming ``A`` (a closed
+  loop ``A + B K C``, a change of state) leaves behind, with a factor 10 of margin. It is
+  invariant under diagonal scaling, so a graded matrix (a ``-1e-4`` mode beside a ``-3e8`` one,
+  as in an H∞ closed loop near γ_opt) keeps the accuracy of its slow poles.
 
-- *stable* when ``Re λ < −band(λ)`` (continuous) or ``|λ| < 1 − band(λ)`` (discrete),
-- *unstable* when ``Re λ > +band(λ)`` (``|λ| > 1 + band``),
-- *borderline* otherwise: on the boundary to working precision (integrators, undamped modes, a
-  D-scale pole that rounding cannot place).
+A normwise bound with a factor ``10·n`` on the last two terms was tried first: on the SCARA
+S/KS closed loop at γ_opt (``‖A‖ ≈ 3.5e8``) it gave the fixed design pole at ``-1e-4`` a band of
+``9e-4`` where the computed pole moves by ``1e-8`` between γ values, and so refused a correct
+controller. A pole is
 
 A system is stable only when every pole is stable; a borderline pole makes it not stable and the
 verdict says ``borderline=True``, so that a caller can state the reason instead of picking a side.
@@ -33,7 +38,7 @@ import scipy.linalg
 __all__ = ["StabilityVerdict", "pole_stability", "stability"]
 
 DEFAULT_RTOL = 1e-9  # damping-ratio floor: below it a pole is on the boundary
-_SAFETY = 10.0  # margin on the first-order eigenvalue perturbation bound
+_SAFETY = 10.0  # margin on the elementwise data-rounding term
 _EPS = np.finfo(float).eps
 _KAPPA_CAP = 1.0 / np.sqrt(_EPS)  # defective eigenvalues: first-order theory does not apply
 
@@ -86,16 +91,17 @@ class StabilityVerdict:
 
 
 def _poles_and_bands(A: np.ndarray, rtol: float) -> tuple[np.ndarray, np.ndarray]:
-    n = A.shape[0]
     Ab, _ = scipy.linalg.matrix_balance(A, permute=False)
     w, vl, vr = scipy.linalg.eig(Ab, left=True, right=True)
     # unit-norm vectors from scipy; |y* x| small means an ill-conditioned eigenvalue
     yx = np.abs(np.einsum("ij,ij->j", vl.conj(), vr))
-    with np.errstate(divide="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore"):
         kappa = np.minimum(np.where(yx > 0, 1.0 / yx, np.inf), _KAPPA_CAP)
-    norm = np.linalg.norm(Ab, 2) if n else 0.0
-    band = np.maximum(rtol * np.abs(w), _SAFETY * n * _EPS * norm * kappa)
-    return w, band
+        # componentwise condition |y|ᵀ|A_b||x| / |y*x|: the same in A's and A_b's coordinates
+        kappa_c = np.einsum("ij,ik,kj->j", np.abs(vl), np.abs(Ab), np.abs(vr)) * kappa
+    solver = _EPS * np.linalg.norm(Ab, 2) * kappa
+    data = _SAFETY * _EPS * np.minimum(kappa_c, _KAPPA_CAP * np.max(np.abs(Ab)))
+    return w, np.maximum(rtol * np.abs(w), np.maximum(solver, data))
 
 
 def pole_stability(

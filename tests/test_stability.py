@@ -100,3 +100,16 @@ def test_describe_and_bool():
 def test_bad_input(bad):
     with pytest.raises(DimensionError):
         pole_stability(bad)
+
+
+def test_graded_closed_loop_keeps_its_slow_pole():
+    # As in an H∞ closed loop near γ_opt: a fixed design pole at -1e-4 beside a -3e8 controller
+    # pole, coupled through large entries. The poles are the diagonal (triangular matrix); the
+    # slow one must be stable with a band far below its distance to the axis, on every
+    # diagonal rescaling of the states (the band is scale invariant).
+    A = np.array([[-1e-4, 0.0, 0.0], [1e2, -1.0, 0.0], [1e6, 1e4, -3e8]])
+    for d in ([1.0, 1.0, 1.0], [1.0, 1e-4, 1e-8], [1e6, 1.0, 1e-3]):
+        D = np.diag(d)
+        v = pole_stability(np.linalg.solve(D, A @ D))
+        assert v.stable and not v.borderline
+        assert abs(v.worst_pole + 1e-4) < 1e-12 and v.band < 1e-6  # eps·‖A‖ = 7e-8
