@@ -30,6 +30,7 @@ _EXPORTS: dict[str, str] = {
     "star": "lft",
     # norms
     "hinf_norm": "norms",
+    "linf_norm": "norms",
     "HinfNorm": "norms",
     # H-infinity synthesis and loop metrics (API.md §3)
     "hinfsyn": "hinf",
@@ -95,7 +96,7 @@ if TYPE_CHECKING:  # pragma: no cover - static analysers see the eager imports
         robust_analysis,
         worst_case_gain_curve,
     )
-    from .norms import HinfNorm, hinf_norm
+    from .norms import HinfNorm, hinf_norm, linf_norm
     from .reduction import (
         Reduction,
         balanced_truncation,

@@ -10,7 +10,7 @@ import importlib
 from functools import cache
 from types import ModuleType
 
-from .errors import BackendMissing
+from .errors import BackendMissing, InvalidOptionError
 
 __all__ = ["available", "cvxpy_solver", "require"]
 
@@ -50,12 +50,34 @@ def require(name: str, purpose: str = "") -> ModuleType:
 
 
 def cvxpy_solver(solver: str) -> str:
-    """Check that cvxpy and the named conic solver are installed; return cvxpy's solver name."""
+    """Check that cvxpy and the named conic solver are installed; return cvxpy's solver name.
+
+    Raises
+    ------
+    InvalidOptionError
+        ``solver`` is not a string, or not one of cvxpy's solver names (a typo): the message
+        lists the installed solvers.
+    BackendMissing
+        cvxpy, or a solver cvxpy knows but that is not installed (with the ``pip`` remedy).
+    """
     cp = require("cvxpy", f"LMI solves with solver={solver!r}")
-    name = solver.upper()
-    if name not in cp.installed_solvers():
-        raise BackendMissing(
-            f"solver={solver!r} is not installed for cvxpy (installed: {cp.installed_solvers()}); "
-            f"install it: {_REMEDY.get(name.lower(), 'pip install ' + name.lower())}"
+    installed = ", ".join(cp.installed_solvers())
+    if not isinstance(solver, str):
+        raise InvalidOptionError(
+            f"solver must be a cvxpy solver name (a string), got {solver!r}; installed: "
+            f"{installed}"
         )
-    return name
+    name = solver.upper()
+    if name in cp.installed_solvers():
+        return name
+    if name not in getattr(getattr(cp, "settings", None), "SOLVERS", ()):
+        raise InvalidOptionError(
+            f"solver={solver!r} is not a cvxpy solver name (so it is not installed for cvxpy "
+            f"either); the installed solvers are {installed}: pass one of those, e.g. "
+            "solver='CLARABEL'"
+        )
+    remedy = _REMEDY.get(name.lower(), f"pip install {name.lower()}")
+    raise BackendMissing(
+        f"solver={solver!r} is a cvxpy solver but it is not installed for cvxpy (installed: "
+        f"{installed}); install it: {remedy}"
+    )

@@ -128,9 +128,11 @@ def feedback_k(pa, ma, pb, mb, sign):
 
 def lower_k(pa, ma, pb, mb):
     """``F_l(a, b)``: b reads a's last ``mb`` outputs and drives a's last ``pb`` inputs."""
-    if mb > pa or pb > ma:
+    if mb >= pa or pb >= ma:
         raise DimensionError(
-            f"lower LFT: K is {pb}×{mb} but the system has only {pa} outputs and {ma} inputs"
+            f"lower LFT: K is {pb}×{mb} (outputs × inputs) but the system is {pa}×{ma}; "
+            f"expected K of at most {ma - 1}×{pa - 1}: K drives the last inputs and reads the "
+            "last outputs, and at least one of each must stay external"
         )
     nw, nz = ma - pb, pa - mb
     K1 = np.zeros((ma + mb, pa + pb))

@@ -8,6 +8,7 @@ operators of :class:`_Arithmetic` turn every expression into a :class:`UMatrix`.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Mapping, Sequence
 from numbers import Number
 
@@ -17,11 +18,22 @@ import numpy as np
 from ._validate import finite_real
 from .blocks import BlockStructure
 from .errors import DimensionError, UncertaintyError
-from .lft import _lft_upper_array, reduce_lft
+from .lft import _ILL_POSED, _lft_upper_array, loop_singularity, reduce_lft
 from .lft import blkdiag as _blkdiag
 
 __all__ = ["UMatrix", "element_block_structure", "merge_elements", "normalized_deltas", "umat"]
 
+# An eigenvalue λ of the inverse's M11 counts as real when |Im λ| ≤ 1e-6 |λ|: rounding splits a
+# real double zero of the quantity (e.g. k² at k = 0) into a pair with |Im λ| ≈ √eps |λ| ≈ 1e-8 |λ|,
+# and a pair this near the real axis makes the quantity ≲ 1e-12 of its size there, i.e. the
+# inverse ≳ 1e12 times its nominal: unbounded for any practical purpose.
+_REAL_EIG_RTOL = 1e-6
+# δ = 1/λ counts as inside the set when |δ| ≤ 1 + 1e-10: a zero exactly at the end of a range
+# (range=(0, 2)) lands on δ = ±1 only up to the rounding of the normalisation (~1e-15).
+_RANGE_RTOL = 1e-10
+# The segments from the nominal to the vertices of the real elements' box are searched for up to
+# 10 of them: 2⁹ = 512 eigenvalue problems in one batched call (~10 ms); beyond, only the axes.
+_MAX_VERTEX_ELEMENTS = 10
 
 
 class _Arithmetic:
@@ -331,20 +343,43 @@ class UMatrix(_Arithmetic):
         return self._matmul(other)
 
     def inv(self) -> UMatrix:
-        """The inverse, with the same Δ (exact: ``F_u(M, Δ)⁻¹ = F_u(M', Δ)``)."""
+        """The inverse, with the same Δ (exact: ``F_u(M, Δ)⁻¹ = F_u(M', Δ)``).
+
+        Refused when the quantity can be singular (a scalar: 0) in the uncertainty set, since
+        the inverse is unbounded there; see :func:`_singular_point` for what is checked.
+
+        Raises
+        ------
+        DimensionError
+            For a non-square quantity.
+        UncertaintyError
+            When the nominal is singular (to within a relative change of 1e-10 of its entries,
+            as for loops, :data:`robustctl.lft._ILL_POSED`), or the quantity is singular at a
+            point of the uncertainty set that :func:`_singular_point` finds.
+        """
         A, B, C, D = self._parts()
         if D.shape[0] != D.shape[1]:
             raise DimensionError(
                 f"only a square uncertain matrix has an inverse; got shape {self.shape}"
             )
-        if np.linalg.cond(D) > 1e12:
+        if float(loop_singularity(D, np.abs(D))) > _ILL_POSED:
             raise UncertaintyError(
-                "the nominal value of the quantity to invert is singular (e.g. 1/δ with "
-                "nominal 0); "
-                "invert a quantity whose nominal is invertible"
+                f"the nominal value of the quantity to invert is singular: {self!r} is "
+                f"{D.tolist()} at the nominal, where the inverse is therefore unbounded (e.g. 1/δ "
+                "with nominal 0); invert a quantity whose nominal is invertible"
             )
         Di = np.linalg.inv(D)
-        M = np.block([[A - B @ Di @ C, B @ Di], [-Di @ C, Di]])
+        Ai = A - B @ Di @ C
+        point = _singular_point(Ai, self.elements)
+        if point is not None:
+            what = "0" if self.shape == (1, 1) else "singular"
+            raise UncertaintyError(
+                f"cannot invert {self!r}: it is {what} at {_describe(self.elements, point)}, "
+                "inside the uncertainty set, so the inverse is unbounded there; invert a "
+                "quantity whose range excludes 0 (narrow or shift the range of "
+                f"{', '.join(repr(self.elements[j][0].name) for j in point)})"
+            )
+        M = np.block([[Ai, B @ Di], [-Di @ C, Di]])
         return UMatrix(M, self.elements, self.shape)
 
     def __getitem__(self, key) -> UMatrix:
@@ -381,6 +416,102 @@ class UMatrix(_Arithmetic):
         return self._combine(
             other, _blkdiag(A1, A2), np.vstack([B1, B2]), _blkdiag(C1, C2), np.vstack([D1, D2])
         )
+
+
+def _singular_point(Ai: np.ndarray, elements) -> dict | None:
+    """A point of the uncertainty set where ``I − Ai·Δ`` is singular (block index -> δ/Δ_n).
+
+    ``Ai`` is ``M11`` of the inverse's LFT: with ``X = F_u(M, Δ)`` and invertible nominal ``D``,
+    ``det X(Δ) = det D · det(I − Ai Δ) / det(I − M11 Δ)``, so ``X(Δ)⁻¹`` is unbounded exactly
+    where ``I − Ai Δ`` is singular. Searched, each exactly (an eigenvalue problem):
+
+    * every element on its own, the others at their nominal (:func:`_on_axis`) — the whole set
+      when there is one element (any kind, any repeats);
+    * for 2..10 real elements, the segments from the nominal to every vertex of their box
+      (complex and dynamic ones at nominal; :func:`_on_rays`). When ``Ai`` is real and there
+      are only real elements, each entering once, ``det(I − Ai Δ)`` is real and affine in each
+      δ, so its minimum on the box is at a vertex, and it is 1 at the nominal: a zero in the
+      box implies one on such a segment, and the test is exact for the whole box.
+
+    Otherwise (a repeated element together with others, complex or dynamic ones with others,
+    more than 10 real ones) a singular point off these lines — a μ problem — is not searched;
+    evaluating there still raises "not well posed".
+    """
+    starts_u = np.cumsum([0] + [_block_size(e, n)[0] for e, n in elements])
+    starts_y = np.cumsum([0] + [_block_size(e, n)[1] for e, n in elements])
+    chans = [
+        (np.arange(starts_u[j], starts_u[j + 1]), np.arange(starts_y[j], starts_y[j + 1]))
+        for j in range(len(elements))
+    ]
+    for j, (elem, _) in enumerate(elements):
+        u_j, y_j = chans[j]
+        d = _on_axis(Ai[np.ix_(y_j, u_j)], elem.kind)
+        if d is not None:
+            return {j: d}
+    real = [j for j, (e, _) in enumerate(elements) if e.kind == "real"]
+    if 2 <= len(real) <= _MAX_VERTEX_ELEMENTS:
+        return _on_rays(Ai, [chans[j] for j in real], real)
+    return None
+
+
+def _on_axis(A_j: np.ndarray, kind: str):
+    """δ (or Δ) of one block, others at 0, with ``I − A_j Δ`` singular in the set; else None.
+
+    ``δ I``: a real eigenvalue λ of ``A_j`` with ``|λ| ≥ 1`` (real δ) or any ``|λ| ≥ 1``
+    (complex δ), at δ = 1/λ; a full block: ``σ̄(A_j) ≥ 1``, at the rank-one ``Δ = v uᴴ / σ̄``.
+    """
+    reach = 1.0 / (1.0 + _RANGE_RTOL)
+    if kind == "full":
+        U, sv, Vh = np.linalg.svd(A_j)
+        return np.outer(Vh[0].conj(), U[:, 0].conj()) / sv[0] if sv[0] >= reach else None
+    lam = np.linalg.eigvals(A_j)
+    if kind == "real":
+        lam = lam[np.abs(lam.imag) <= _REAL_EIG_RTOL * np.abs(lam)].real
+    lam = lam[np.abs(lam) >= reach]
+    if not lam.size:
+        return None
+    d = 1.0 / lam[np.argmax(np.abs(lam))]
+    return float(np.clip(d, -1.0, 1.0)) if kind == "real" else complex(d)
+
+
+def _on_rays(Ai: np.ndarray, chans, real) -> dict | None:
+    """A point ``t·v`` (vertex v of the real elements' box, 0 < t ≤ 1) with ``I − Ai Δ`` singular.
+
+    On the segment, ``det(I − t·Ai Δ_v) = 0`` iff ``1/t`` is a (real) eigenvalue of ``Ai Δ_v``;
+    ``v`` and ``−v`` span one line (``λ ≤ −1`` is the point on the ``−v`` side), so half the
+    vertices suffice, all in one batched eigenvalue call.
+    """
+    u = np.concatenate([c[0] for c in chans])
+    y = np.concatenate([c[1] for c in chans])
+    owner = np.concatenate([np.full(len(c[0]), k) for k, c in enumerate(chans)])
+    signs = np.array(list(itertools.product((-1.0, 1.0), repeat=len(chans) - 1)))
+    signs = np.hstack([np.ones((len(signs), 1)), signs])  # vertices v with v_0 = +1
+    lam = np.linalg.eigvals(Ai[np.ix_(y, u)][None, :, :] * signs[:, owner][:, None, :])
+    real_lam = np.abs(lam.imag) <= _REAL_EIG_RTOL * np.abs(lam)
+    hit = real_lam & (np.abs(lam) >= 1.0 / (1.0 + _RANGE_RTOL))
+    if not hit.any():
+        return None
+    v, i = np.argwhere(hit)[0]
+    t = 1.0 / lam[v, i].real
+    return {j: float(np.clip(t * signs[v, k], -1.0, 1.0)) for k, j in enumerate(real)}
+
+
+def _describe(elements, point: Mapping) -> str:
+    """``name = value (δ = …, range …)`` for each element of ``point``."""
+    parts = []
+    for j, d in point.items():
+        e = elements[j][0]
+        if e.kind == "real":
+            parts.append(f"{e.name} = {e.denormalize(d):.6g} (δ = {d:.6g}, range {e.range})")
+        elif e.kind == "complex":
+            parts.append(
+                f"{e.name} = {e.denormalize(d):.6g} (|δ| = {abs(d):.6g}; disc of radius "
+                f"{e.radius} about {e.nominal})"
+            )
+        else:
+            norm = float(np.linalg.norm(np.atleast_2d(d), 2))
+            parts.append(f"{e.name} = Δ with ‖Δ‖ = {norm * e.bound:.6g} (bound {e.bound})")
+    return ", ".join(parts)
 
 
 def _scalar_times(s: UMatrix, X: UMatrix) -> UMatrix:

@@ -10,6 +10,7 @@ __all__ = [
     "BackendMissing",
     "DimensionError",
     "InfeasibleError",
+    "InvalidOptionError",
     "RobotModelError",
     "RobustCtlError",
     "SolverError",
@@ -54,6 +55,10 @@ class InfeasibleError(RobustCtlError):
         super().__init__(message)
         self.status = status
         self.best = best
+
+
+class InvalidOptionError(RobustCtlError, ValueError):
+    """An option has a value outside its documented choices."""
 
 
 class SolverError(RobustCtlError):

@@ -7,7 +7,10 @@ are a static combination of its own outputs ``e`` and of new external inputs ``w
     v = K1 e + K2 w,        z = K3 e + K4 w,
 
 closed algebraically. The loop is well posed iff ``I − K1 D`` is invertible (``D`` the
-feed-through of ``G``); otherwise a :class:`~robustctl.errors.DimensionError` says so.
+feed-through of ``G``); a loop that is singular, or singular to within a relative change of
+``1e-10`` of its gains (see :func:`loop_singularity`), raises
+:class:`~robustctl.errors.DimensionError`. The test is invariant under the scaling of channels,
+so a series chain of large gains (a unit-triangular loop) is accepted, as in MATLAB.
 
 Channel conventions are MATLAB's: in ``lft_lower(P, K)`` the controller reads the *last* outputs
 of ``P`` and drives its *last* inputs; in ``lft_upper(M, Δ)`` the Δ channels are the *first*
@@ -32,13 +35,20 @@ __all__ = [
     "close_static_loop",
     "lft_lower",
     "lft_upper",
+    "loop_singularity",
     "reduce_lft",
     "star",
 ]
 
-# Condition number of I − K1·D above which an interconnection is treated as ill posed: beyond it
-# the closed loop would lose more than ~10 of the 16 significant digits of double precision.
-_ILL_POSED_COND = 1e10
+# A loop matrix L = I − K·D is ill posed when ρ(|L⁻¹| E) > 1e10, E = I + |K||D| the entrywise
+# size of what L is formed from (see loop_singularity). 1/ρ is, to within a factor
+# (3 + 2√2)·n, the smallest relative entrywise change of I and K·D that makes L singular (Rump,
+# "Ill-conditioned matrices are componentwise near to singularity", SIAM Rev. 41, 1999). 1e10:
+# then a change of the loop gains by 1e-10 of their size, far below the accuracy of any model
+# and only ~1e6 rounding errors, could make the loop singular, and the closed loop, whose
+# sensitivity to those changes grows like ρ (in the best channel scaling), keeps fewer than 6 of
+# the 16 significant digits of double precision.
+_ILL_POSED = 1e10
 # Relative size (on unit-norm directions) below which a direction of an LFT is treated as absent
 # when removing redundant channels: ~1e6 × machine epsilon leaves room for the rounding of the
 # products and projections, and a direction this small changes F_u by no more than that.
@@ -59,7 +69,12 @@ def as_statespace(sys, argname: str = "sys") -> control.StateSpace:
         return control.ss(sys)
     if isinstance(sys, control.InputOutputSystem):
         raise DimensionError(f"{argname} must be a linear system; got {type(sys).__name__}")
-    D = np.asarray(sys)
+    try:
+        D = np.asarray(sys)
+    except ValueError:  # a ragged nested list
+        raise DimensionError(
+            f"{argname} must be a rectangular matrix (rows of equal length); got {sys!r}"
+        ) from None
     if D.dtype == object or not np.issubdtype(D.dtype, np.number):
         raise DimensionError(
             f"{argname} must be a StateSpace, TransferFunction or numeric matrix; "
@@ -76,6 +91,12 @@ def as_statespace(sys, argname: str = "sys") -> control.StateSpace:
         raise DimensionError(f"{argname} must be a 2-D matrix; got shape {D.shape}")
     if not np.all(np.isfinite(D)):
         raise DimensionError(f"{argname} has NaN or infinite entries")
+    if D.size == 0:
+        # python-control 0.10 turns every empty D into a 0 × 0 system: refuse instead
+        raise DimensionError(
+            f"{argname} is an empty matrix (shape {D.shape}); a gain needs at least one input "
+            "and one output"
+        )
     return _static(D)
 
 
@@ -129,6 +150,41 @@ def append(*systems) -> control.StateSpace:
     )
 
 
+def loop_singularity(L, E) -> np.ndarray:
+    """``ρ(|L⁻¹| E)``: how near ``L`` is to singular, relative to the entrywise sizes ``E ≥ 0``.
+
+    ``L`` is singular after some change ``|ΔL| ≤ ε E`` with ``ε ≥ 1/ρ`` and with ``ε`` at most
+    ``(3 + 2√2) n / ρ`` (Rump, SIAM Rev. 41, 1999); ``inf`` when ``L`` is singular in floating
+    point. Unlike ``cond(L)`` it does not change when rows or columns of ``L`` (and ``E``) are
+    scaled: ``|(S L T)⁻¹| S E T = T⁻¹ |L⁻¹| E T``. Works on stacks ``(..., n, n)``.
+
+    Examples
+    --------
+    A unit-triangular loop (series gains, any size) is far from singular, ``1 − k`` with
+    ``k = 1 + 1e-12`` is not:
+
+    >>> float(loop_singularity([[1.0, -1e11], [0.0, 1.0]], [[1.0, 1e11], [0.0, 1.0]]))
+    1.0
+    >>> bool(loop_singularity([[1.0 - (1.0 + 1e-12)]], [[2.0]]) > 1e12)
+    True
+    """
+    L, E = np.asarray(L), np.asarray(E, dtype=float)
+    if L.shape[-1] == 0:
+        return np.zeros(L.shape[:-2])
+    try:
+        Linv = np.linalg.inv(L)
+    except np.linalg.LinAlgError:
+        if L.ndim == 2:
+            return np.asarray(np.inf)
+        return np.stack([loop_singularity(Lk, Ek) for Lk, Ek in zip(L, E, strict=True)])
+    with np.errstate(over="ignore", invalid="ignore"):
+        G = np.abs(Linv) @ E
+    bad = ~np.all(np.isfinite(G), axis=(-2, -1))
+    G = np.where(bad[..., None, None], 0.0, G)
+    rho = np.max(np.abs(np.linalg.eigvals(G)), axis=-1)
+    return np.where(bad, np.inf, rho)
+
+
 def close_static_loop(G, K1, K2, K3, K4, *, what: str = "interconnection") -> control.StateSpace:
     """Close ``v = K1 e + K2 w``, ``z = K3 e + K4 w`` around ``G: v -> e``; return ``w -> z``.
 
@@ -144,7 +200,9 @@ def close_static_loop(G, K1, K2, K3, K4, *, what: str = "interconnection") -> co
     Raises
     ------
     DimensionError
-        When a shape does not fit, or ``I − K1 D`` is singular (the loop is not well posed).
+        When a shape does not fit, the result would have no inputs or no outputs, or
+        ``I − K1 D`` is singular to within a relative change of 1e-10 of the loop gains
+        (``loop_singularity(I − K1 D, I + |K1||D|) > 1e10``: the loop is not well posed).
 
     Examples
     --------
@@ -166,12 +224,19 @@ def close_static_loop(G, K1, K2, K3, K4, *, what: str = "interconnection") -> co
     ):
         if k.shape != shape:
             raise DimensionError(f"{what}: {name} has shape {k.shape}, expected {shape}")
-    L = np.eye(nv) - K1 @ G.D
-    if nv and np.linalg.cond(L) > _ILL_POSED_COND:
+    if nw == 0 or nz == 0:
         raise DimensionError(
-            f"{what} is not well posed: I − D22·DK is singular (condition number "
-            f"{np.linalg.cond(L):.3g}); the algebraic loop has no unique solution — make one "
-            "of the two systems strictly proper or change the loop gain"
+            f"{what}: the result would have {nw} inputs and {nz} outputs; python-control cannot "
+            "hold a system without inputs or outputs — leave at least one of each external"
+        )
+    L = np.eye(nv) - K1 @ G.D
+    rho = float(loop_singularity(L, np.eye(nv) + np.abs(K1) @ np.abs(G.D)))
+    if rho > _ILL_POSED:
+        raise DimensionError(
+            f"{what} is not well posed: the loop matrix I − K·D (K the connection, D the "
+            f"feed-through) is singular to within a relative change of {1 / rho:.1e} of the loop "
+            "gains; the algebraic loop has no unique solution — make one of the two systems "
+            "strictly proper or change the loop gain"
         )
     E = np.linalg.solve(L, np.hstack([K1 @ G.C, K2]))
     EC, EW = E[:, : G.nstates], E[:, G.nstates :]
@@ -226,7 +291,8 @@ def star(P, Q, nu: int, ny: int) -> control.StateSpace:
     Raises
     ------
     DimensionError
-        When ``nu``/``ny`` exceed the channels available or the loop is ill posed.
+        When ``nu``/``ny`` exceed the channels available, no external input or output would be
+        left, or the loop is ill posed.
 
     Examples
     --------
@@ -235,23 +301,36 @@ def star(P, Q, nu: int, ny: int) -> control.StateSpace:
     5.0
     """
     P, Q = as_statespace(P, "P"), as_statespace(Q, "Q")
-    for name, v in (("nu", nu), ("ny", ny)):
-        if not isinstance(v, int | np.integer) or isinstance(v, bool) or v < 0:
-            raise DimensionError(f"star: {name} must be a non-negative integer, got {v!r}")
+    nu, ny = _channel_count("star", "nu", nu), _channel_count("star", "ny", ny)
     if nu > P.ninputs or nu > Q.noutputs:
         raise DimensionError(
             f"star: nu = {nu} but P has {P.ninputs} inputs and Q has {Q.noutputs} outputs; "
-            "nu counts P's last inputs driven by Q's first outputs"
+            f"expected nu ≤ {min(P.ninputs, Q.noutputs)} "
+            "(nu counts P's last inputs driven by Q's first outputs)"
         )
     if ny > P.noutputs or ny > Q.ninputs:
         raise DimensionError(
             f"star: ny = {ny} but P has {P.noutputs} outputs and Q has {Q.ninputs} inputs; "
-            "ny counts P's last outputs read by Q's first inputs"
+            f"expected ny ≤ {min(P.noutputs, Q.ninputs)} "
+            "(ny counts P's last outputs read by Q's first inputs)"
+        )
+    n_in, n_out = P.ninputs - nu + Q.ninputs - ny, P.noutputs - ny + Q.noutputs - nu
+    if n_in == 0 or n_out == 0:
+        raise DimensionError(
+            f"star: with nu = {nu} and ny = {ny} the product of P ({P.noutputs}×{P.ninputs}) "
+            f"and Q ({Q.noutputs}×{Q.ninputs}) has {n_in} inputs and {n_out} outputs; "
+            "python-control cannot hold such a system — leave at least one of each external"
         )
     p_u0, p_y0 = P.ninputs - nu, P.noutputs - ny
     p_to_q = [(p_y0 + k, k) for k in range(ny)]
     q_to_p = [(k, p_u0 + k) for k in range(nu)]
     return _interconnect(P, Q, p_to_q, q_to_p, "star product")
+
+
+def _channel_count(func: str, name: str, value) -> int:
+    if not isinstance(value, int | np.integer) or isinstance(value, bool) or value < 0:
+        raise DimensionError(f"{func}: {name} must be a non-negative integer, got {value!r}")
+    return int(value)
 
 
 def lft_lower(P, K, *, nu: int | None = None, ny: int | None = None) -> control.StateSpace:
@@ -275,7 +354,8 @@ def lft_lower(P, K, *, nu: int | None = None, ny: int | None = None) -> control.
     Raises
     ------
     DimensionError
-        When the channel counts disagree or ``I − D22 DK`` is singular.
+        When ``K`` is not ``nu × ny``, uses all inputs or all outputs of ``P`` (none would be
+        left for ``w`` or ``z``), or ``I − D22 DK`` is singular (see :func:`close_static_loop`).
 
     Examples
     --------
@@ -286,13 +366,20 @@ def lft_lower(P, K, *, nu: int | None = None, ny: int | None = None) -> control.
     -3.0
     """
     P, K = as_statespace(P, "P"), as_statespace(K, "K")
-    nu = K.noutputs if nu is None else nu
-    ny = K.ninputs if ny is None else ny
+    nu = K.noutputs if nu is None else _channel_count("lft_lower", "nu", nu)
+    ny = K.ninputs if ny is None else _channel_count("lft_lower", "ny", ny)
     if (K.noutputs, K.ninputs) != (nu, ny):
         raise DimensionError(
             f"lft_lower: K is {K.noutputs}×{K.ninputs} (outputs × inputs) but nu = {nu}, "
-            f"ny = {ny}; "
-            "K must map the ny measurements to the nu controls"
+            f"ny = {ny}: expected K of shape {nu}×{ny} "
+            "(K must map the ny measurements to the nu controls)"
+        )
+    if nu >= P.ninputs or ny >= P.noutputs:
+        raise DimensionError(
+            f"lft_lower: K is {nu}×{ny} (outputs × inputs) but P is {P.noutputs}×{P.ninputs}; "
+            f"expected K of at most {P.ninputs - 1}×{P.noutputs - 1}: K drives P's last inputs "
+            "and reads its last outputs, and at least one input w and one output z of P must "
+            "stay external"
         )
     return star(P, K, nu, ny)
 
@@ -318,7 +405,9 @@ def lft_upper(M, Delta):
     Raises
     ------
     DimensionError
-        When Δ does not fit the channels of ``M`` or ``I − M11 Δ`` is singular.
+        When Δ does not fit the channels of ``M`` (for a system ``M``: at least one input and one
+        output must stay external), the batch shapes of arrays do not broadcast, or
+        ``I − M11 Δ`` is singular (see :func:`close_static_loop`).
 
     Examples
     --------
@@ -331,7 +420,12 @@ def lft_upper(M, Delta):
         M = as_statespace(M, "M")
         Delta = as_statespace(Delta, "Delta")
         r, c = Delta.noutputs, Delta.ninputs
-        _check_delta_fits(M.ninputs, M.noutputs, r, c)
+        if r >= M.ninputs or c >= M.noutputs:
+            raise DimensionError(
+                f"lft_upper: Δ is {r}×{c} but M is {M.noutputs}×{M.ninputs} (outputs × inputs); "
+                f"expected Δ of at most {M.ninputs - 1}×{M.noutputs - 1}: Δ closes M's first "
+                "inputs and outputs, and at least one of each must stay external"
+            )
         d_to_m = [(k, k) for k in range(r)]
         m_to_d = [(k, k) for k in range(c)]
         return _interconnect(Delta, M, d_to_m, m_to_d, "upper LFT (I − M11·Δ)")
@@ -359,11 +453,23 @@ def _lft_upper_array(M, Delta) -> np.ndarray:
         raise DimensionError("lft_upper: M or Delta has NaN or infinite entries")
     r, c = Delta.shape[-2:]
     _check_delta_fits(M.shape[-1], M.shape[-2], r, c)
+    try:
+        np.broadcast_shapes(M.shape[:-2], Delta.shape[:-2])
+    except ValueError:
+        raise DimensionError(
+            f"lft_upper: the stacks of M (shape {M.shape}) and Delta (shape {Delta.shape}) do "
+            "not broadcast; give one Δ per M (same leading shape) or a single (r, c) Δ"
+        ) from None
     M11, M12 = M[..., :c, :r], M[..., :c, r:]
     M21, M22 = M[..., c:, :r], M[..., c:, r:]
     L = np.eye(c) - M11 @ Delta
-    if np.any(np.linalg.cond(L) > _ILL_POSED_COND):
-        raise DimensionError("lft_upper is not well posed: I − M11·Δ is singular for this Δ")
+    rho = loop_singularity(L, np.eye(c) + np.abs(M11) @ np.abs(Delta))
+    if np.any(rho > _ILL_POSED):
+        raise DimensionError(
+            "lft_upper is not well posed: I − M11·Δ is singular for this Δ (to within a relative "
+            f"change of {1 / np.max(rho):.1e} of M11·Δ); choose a Δ inside the uncertainty set "
+            "or check M"
+        )
     return M22 + M21 @ Delta @ np.linalg.solve(L, M12)
 
 

@@ -6,6 +6,11 @@ and phase margins and crossover frequencies from ``L(jω) = G K (jω)`` on a den
 refined by Brent's method, and internal stability from the poles of the closed loop of ``G`` and
 ``K`` (not from ``S`` alone, which could hide an unstable cancellation).
 :func:`step_metrics` measures a simulated step response.
+
+Stability is decided by :func:`robustctl.stability.pole_stability` (poles within their rounding
+band of the imaginary axis are marginal, not stable). A figure that presumes stability (a peak
+sensitivity, a margin, a settling time) is ``nan`` when the loop or system is not stable, and the
+result says ``stable=False``: no number of an unstable design can be read as a good one.
 """
 
 from __future__ import annotations
@@ -18,8 +23,10 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ._threads import single_blas_thread
+from ._validate import finite_lti
 from .errors import DimensionError
-from .norms import hinf_norm
+from .norms import linf_norm
+from .stability import pole_stability
 
 __all__ = ["LoopMetrics", "StepMetrics", "loop_metrics", "step_metrics"]
 
@@ -28,21 +35,28 @@ __all__ = ["LoopMetrics", "StepMetrics", "loop_metrics", "step_metrics"]
 class LoopMetrics:
     """Robustness and bandwidth figures of the loop ``L = G K``.
 
+    When the closed loop is not internally stable (``stable=False``, unstable or marginal),
+    ``ms``, ``mt``, ``gm``, ``pm`` and ``bandwidth`` are ``nan``: they are robustness figures of a
+    stable loop and have no meaning otherwise. ``wc`` and ``w180`` are crossings of ``L(jω)``
+    alone and are kept. The open loop ``L`` itself may be unstable or marginal (an integrator).
+
     Attributes
     ----------
     ms, mt : float
-        ``‖S‖∞`` and ``‖T‖∞``.
+        ``‖S‖∞`` and ``‖T‖∞`` (``nan`` unless ``stable``).
     gm : float
         Gain margin (absolute, not dB): ``1/|L(jω180)|`` at the worst phase crossover; ``inf``
-        when the phase never crosses -180°. ``nan`` for MIMO loops.
+        when the phase never crosses -180°. ``nan`` for MIMO loops and unless ``stable``.
     pm : float
-        Phase margin [deg] at the worst gain crossover (``inf`` without one; ``nan`` for MIMO).
+        Phase margin [deg] at the worst gain crossover (``inf`` without one; ``nan`` for MIMO and
+        unless ``stable``).
     wc : float
         Gain crossover frequency [rad/s]: where ``|L|`` first crosses 1 from above.
     w180 : float
-        Phase crossover frequency [rad/s] of ``gm``.
+        Phase crossover frequency [rad/s] with the smallest ``1/|L|`` (the one of ``gm``).
     bandwidth : float
-        ``ωB`` [rad/s]: where ``σ̄(S(jω))`` first crosses ``1/√2`` from below.
+        ``ωB`` [rad/s]: where ``σ̄(S(jω))`` first crosses ``1/√2`` from below (``nan`` unless
+        ``stable``).
     stable : bool
         Closed loop of ``G`` and ``K`` internally stable.
     """
@@ -60,8 +74,10 @@ class LoopMetrics:
 def _ss(name: str, sys) -> ct.StateSpace:
     if not isinstance(sys, ct.TransferFunction | ct.StateSpace):
         raise DimensionError(f"{name} must be a control LTI system, got {type(sys).__name__}")
+    finite_lti(name, sys)  # before ct.ss: tf -> ss of NaN data does not return (SLICOT TD04AD)
     if not ct.isctime(sys, strict=False):
-        raise DimensionError(f"{name} must be continuous time, got dt = {sys.dt!r}")
+        raise DimensionError(f"{name} must be continuous time, got dt = {sys.dt!r}; convert it "
+                             "with control.d2c")
     return ct.ss(sys)
 
 
@@ -140,6 +156,14 @@ def loop_metrics(G, K) -> LoopMetrics:
     Returns
     -------
     LoopMetrics
+        With ``stable=False`` and ``nan`` robustness figures when the closed loop is not
+        internally stable (see :class:`LoopMetrics`).
+
+    Raises
+    ------
+    DimensionError
+        ``G`` or ``K`` is not a continuous-time LTI system, has NaN/inf coefficients, or the
+        sizes do not match.
 
     Examples
     --------
@@ -147,28 +171,35 @@ def loop_metrics(G, K) -> LoopMetrics:
     >>> m = loop_metrics(ct.tf([1], [1, 0]), ct.tf([1], [1]))   # L = 1/s
     >>> round(m.ms, 6), round(m.pm, 3), round(m.wc, 6), m.gm, m.stable
     (1.0, 90.0, 1.0, inf, True)
+    >>> u = loop_metrics(ct.tf([1], [1, 1]), ct.tf([-2], [1]))   # closed-loop pole at s = +1
+    >>> u.stable, u.ms, u.gm
+    (False, nan, nan)
     """
     G, K = _ss("G", G), _ss("K", K)
     if (K.ninputs, K.noutputs) != (G.noutputs, G.ninputs):
         raise DimensionError(f"K must be {G.ninputs}x{G.noutputs} (nu x ny) for G "
                              f"{G.noutputs}x{G.ninputs}, got {K.noutputs}x{K.ninputs}")
     with single_blas_thread():
-        Acl = _closed_loop_A(G, K)
-        stable = bool(np.all(np.linalg.eigvals(Acl).real < 0)) if Acl.size else True
+        stable = pole_stability(_closed_loop_A(G, K)).stable
         L = ct.series(K, G)
-        S = ct.feedback(ct.ss([], [], [], np.eye(G.noutputs)), L)
-        T = ct.feedback(L, ct.ss([], [], [], np.eye(G.noutputs)))
-        ms, mt = hinf_norm(S).value, hinf_norm(T).value
         w = _grid(G, K)
-        sv = np.linalg.svd(np.moveaxis(_response(S, w), 2, 0), compute_uv=False)[:, 0]
-        low = [wb for wb, d in _crossings(lambda x: _sigma_s(S, x), w, sv - 2**-0.5) if d > 0]
-        bandwidth = low[0] if low else math.nan
         if G.noutputs == 1 and G.ninputs == 1:
             gm, pm, wc, w180 = _margins(L, w)
         else:
             gm = pm = wc = w180 = math.nan
+        if not stable:  # a margin or a peak of S of an unstable loop means nothing
+            return LoopMetrics(ms=math.nan, mt=math.nan, gm=math.nan, pm=math.nan, wc=wc,
+                               w180=w180, bandwidth=math.nan, stable=False)
+        S = ct.feedback(ct.ss([], [], [], np.eye(G.noutputs)), L)
+        T = ct.feedback(L, ct.ss([], [], [], np.eye(G.noutputs)))
+        # the loop is internally stable (above), so the peak gains are the H∞ norms; S's own
+        # realization is not re-judged (its rounding bands differ from the loop's)
+        ms, mt = linf_norm(S).value, linf_norm(T).value
+        sv = np.linalg.svd(np.moveaxis(_response(S, w), 2, 0), compute_uv=False)[:, 0]
+        low = [wb for wb, d in _crossings(lambda x: _sigma_s(S, x), w, sv - 2**-0.5) if d > 0]
+        bandwidth = low[0] if low else math.nan
     return LoopMetrics(ms=ms, mt=mt, gm=gm, pm=pm, wc=wc, w180=w180, bandwidth=bandwidth,
-                       stable=stable)
+                       stable=True)
 
 
 def _sigma_s(S: ct.StateSpace, logw: float) -> float:
@@ -179,6 +210,10 @@ def _sigma_s(S: ct.StateSpace, logw: float) -> float:
 @dataclass(frozen=True)
 class StepMetrics:
     """Characteristics of a unit-step response ``y(t)``.
+
+    For a system that is not stable (an unstable pole, or a marginal one such as an integrator,
+    whose step response is a ramp) every number is ``nan`` and ``stable`` is ``False``: over a
+    finite horizon they would only measure the horizon.
 
     Attributes
     ----------
@@ -192,11 +227,13 @@ class StepMetrics:
         Last time ``|y - y∞|`` exceeds 2 % of ``|y∞|`` (of ``peak`` when ``y∞ = 0``) [s];
         ``nan`` when the response has not settled by the end of the time grid.
     steady_state : float
-        ``y∞``: the DC gain for a stable system, else the last simulated value.
+        ``y∞``: the DC gain.
     peak : float
         ``max |y|``.
     peak_time : float
         Time of ``peak`` [s].
+    stable : bool
+        Every pole of the system is stable (:func:`robustctl.stability.pole_stability`).
     """
 
     overshoot: float
@@ -205,6 +242,7 @@ class StepMetrics:
     steady_state: float
     peak: float
     peak_time: float
+    stable: bool = True
 
 
 def _cross(t: np.ndarray, f: np.ndarray, i: int) -> float:
@@ -251,6 +289,13 @@ def step_metrics(sys, t=None) -> StepMetrics:
     Returns
     -------
     StepMetrics
+        All ``nan`` with ``stable=False`` when ``sys`` is unstable or marginal.
+
+    Raises
+    ------
+    DimensionError
+        ``sys`` is not a SISO continuous-time LTI system, has NaN/inf coefficients, or ``t`` is
+        not an increasing grid.
 
     Examples
     --------
@@ -258,6 +303,9 @@ def step_metrics(sys, t=None) -> StepMetrics:
     >>> m = step_metrics(ct.tf([1], [1, 1]), t=[i / 1000 for i in range(10001)])
     >>> round(m.rise_time, 3), round(m.settling_time, 3), m.overshoot, round(m.steady_state, 6)
     (2.197, 3.912, 0.0, 1.0)
+    >>> step_metrics(ct.tf([1], [1, -1]))   # unstable: no step characteristics
+    StepMetrics(overshoot=nan, rise_time=nan, settling_time=nan, steady_state=nan, peak=nan, \
+peak_time=nan, stable=False)
     """
     sys = _ss("sys", sys)
     if (sys.ninputs, sys.noutputs) != (1, 1):
@@ -267,9 +315,10 @@ def step_metrics(sys, t=None) -> StepMetrics:
         if t.ndim != 1 or t.size < 3 or np.any(np.diff(t) <= 0):
             raise DimensionError("step_metrics: t must be an increasing 1-D grid of >= 3 times")
     with single_blas_thread():
+        if not pole_stability(np.asarray(sys.A, dtype=float)).stable:
+            nan = math.nan
+            return StepMetrics(nan, nan, nan, nan, nan, nan, stable=False)
         resp = ct.step_response(sys, T=t)
         tt, y = np.asarray(resp.time), np.asarray(resp.outputs).reshape(-1)
-        poles = np.linalg.eigvals(sys.A) if sys.nstates else np.zeros(0)
-        stable = bool(np.all(poles.real < 0))
-        yss = float(np.real(ct.dcgain(sys))) if stable else float(y[-1])
+        yss = float(np.real(ct.dcgain(sys)))
     return _metrics_of(tt, y, yss)

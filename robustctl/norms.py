@@ -1,7 +1,9 @@
-"""System norms: the H-infinity (L-infinity) norm of a continuous-time state-space system."""
+"""System norms of a continuous-time system: H-infinity (stable systems) and L-infinity."""
 
 from __future__ import annotations
 
+import logging
+import math
 from dataclasses import dataclass
 
 import control as ct
@@ -10,41 +12,150 @@ import numpy as np
 from ._backends import require
 from ._balance import balance_matrices
 from ._threads import single_blas_thread
+from ._validate import finite_lti
 from .errors import DimensionError, SolverError
+from .stability import pole_stability
 
-__all__ = ["HinfNorm", "hinf_norm"]
+__all__ = ["HinfNorm", "hinf_norm", "linf_norm"]
+
+_log = logging.getLogger(__name__)
+
+_AXIS_RTOL = 1e-12  # |Re λ| <= _AXIS_RTOL·max(1, ‖A_b‖₁): on the axis, where AB13DD cannot work
 
 
 @dataclass(frozen=True)
 class HinfNorm:
-    """The L-infinity norm ``value`` of a system and the frequency ``omega`` [rad/s] of its peak."""
+    """A system norm ``value`` and the frequency ``omega`` [rad/s] of its peak.
+
+    Attributes
+    ----------
+    value : float
+        The norm: H-infinity (:func:`hinf_norm`, ``inf`` for a system that is not stable) or
+        L-infinity (:func:`linf_norm`, ``inf`` for a pole on the imaginary axis).
+    omega : float
+        Peak frequency [rad/s]; ``inf`` for a peak at infinite frequency; ``nan`` when
+        :func:`hinf_norm` is ``inf`` because the system is unstable or marginal; the pole's
+        frequency when the value is ``inf`` because of a pole on the axis.
+    stable : bool
+        Every pole of the realization is stable (:func:`robustctl.stability.stability`).
+    reason : str
+        Why ``value`` is ``inf`` when the poles make it so (the stability verdict), else empty.
+    """
 
     value: float
     omega: float
+    stable: bool = True
+    reason: str = ""
 
     def __float__(self) -> float:
         return self.value
 
 
-def _as_ss(sys) -> ct.StateSpace:
-    if isinstance(sys, ct.TransferFunction):
-        sys = ct.tf2ss(sys)
-    if not isinstance(sys, ct.StateSpace):
+def _checked(func: str, sys) -> ct.StateSpace:
+    """``sys`` as a continuous-time StateSpace with finite data (checked before any SLICOT call)."""
+    if not isinstance(sys, ct.StateSpace | ct.TransferFunction):
         raise DimensionError(
-            f"sys must be a control.StateSpace or TransferFunction, got {type(sys).__name__}"
+            f"{func}: sys must be a control.StateSpace or TransferFunction, got "
+            f"{type(sys).__name__}; build one with control.ss or control.tf"
         )
-    return sys
+    finite_lti("sys", sys)  # a tf with NaN coefficients would hang in tf2ss (SLICOT TD04AD)
+    if not ct.isctime(sys, strict=False):
+        raise DimensionError(
+            f"{func} needs a continuous-time system; got dt = {sys.dt!r}: convert it with "
+            "control.d2c or evaluate the discrete norm on the unit circle"
+        )
+    return sys if isinstance(sys, ct.StateSpace) else ct.tf2ss(sys)
+
+
+def _matrices(sys: ct.StateSpace) -> tuple[np.ndarray, ...]:
+    return tuple(np.asarray(x, dtype=float) for x in (sys.A, sys.B, sys.C, sys.D))
+
+
+def _peak(A, B, C, D, tol: float, *, stable: bool) -> HinfNorm:
+    """``sup_ω σ̄(G(jω))`` by AB13DD; ``inf`` for a pole on the axis, where AB13DD cannot work."""
+    n, m, p = A.shape[0], D.shape[1], D.shape[0]
+    if m == 0 or p == 0:
+        return HinfNorm(0.0, 0.0, stable=stable)
+    if n == 0:
+        return HinfNorm(float(np.linalg.norm(D, 2)), math.inf, stable=stable)
+    slycot = require("slycot", "the H-infinity norm (AB13DD)")
+    with single_blas_thread():
+        # Balance first: with states in very different units (the SCARA joint: time constants
+        # 1e-4 .. 2e3 s⁻¹) an axis test relative to the unbalanced ‖A‖ would swallow slow poles.
+        A, B, C = balance_matrices(A, B, C)
+        poles = np.linalg.eigvals(A)
+        on_axis = np.abs(poles.real) <= _AXIS_RTOL * max(1.0, np.linalg.norm(A, 1))
+        if np.any(on_axis):
+            pole = complex(poles[on_axis][np.argmin(np.abs(poles[on_axis].imag))])
+            return HinfNorm(math.inf, abs(pole.imag), stable=False,
+                            reason=f"pole {pole:.6g} is on the imaginary axis: the gain is "
+                                   "unbounded there")
+        try:
+            gpeak, fpeak = slycot.ab13dd("C", "I", "S", "D", n, m, p, A, np.eye(n), B, C, D, tol)
+        except Exception as exc:  # slycot raises its own SlycotError subclasses
+            raise SolverError(f"SLICOT AB13DD failed: {exc}") from exc
+        gpeak, fpeak = _checked_peak(A, B, C, D, float(gpeak), float(fpeak))
+    return HinfNorm(gpeak, fpeak, stable=stable)
+
+
+def _gains(A, B, C, D, w: np.ndarray) -> np.ndarray:
+    """``σ̄(G(jω))`` for every ``ω`` in ``w`` (one batched solve)."""
+    n = A.shape[0]
+    M = 1j * w[:, None, None] * np.eye(n) - A
+    G = C @ np.linalg.solve(M, np.broadcast_to(B, (w.size, *B.shape))) + D
+    return np.linalg.svd(G, compute_uv=False)[:, 0]
+
+
+def _checked_peak(A, B, C, D, gpeak: float, fpeak: float) -> tuple[float, float]:
+    """AB13DD's peak checked against the gain on a grid through the poles' frequencies.
+
+    AB13DD (Bruinsma–Steinbuch) is global in exact arithmetic, but on badly scaled realizations
+    it can stop at a lower local peak: on the error of a Hankel-norm reduction of a 22-state
+    D-K controller it returned 0.0247306 at 4.0 rad/s where the gain is 0.0247413 at 1.78
+    rad/s. Every grid value is an attained gain, so a grid point above AB13DD's value proves
+    it low; the best such point is then refined by a bounded 1-D search in ``log ω``.
+    """
+    poles = np.linalg.eigvals(A)
+    mags = np.abs(poles[np.abs(poles) > 0])
+    lo, hi = (mags.min() / 100.0, mags.max() * 100.0) if mags.size else (1e-3, 1e3)
+    decades = max(1.0, np.log10(hi / lo))
+    w = np.unique(np.concatenate([[0.0], np.logspace(np.log10(lo), np.log10(hi),
+                                                     int(20 * decades) + 1),
+                                  np.abs(poles.imag), mags]))
+    g = _gains(A, B, C, D, w)
+    k = int(np.argmax(g))
+    if not g[k] > gpeak * (1.0 + 1e-9):
+        return gpeak, fpeak
+    from scipy.optimize import minimize_scalar
+
+    left, right = w[max(k - 1, 0)], w[min(k + 1, w.size - 1)]
+    if left <= 0.0:
+        left = min(right, lo) * 1e-3
+    res = minimize_scalar(lambda x: -_gains(A, B, C, D, np.array([np.exp(x)]))[0],
+                          bounds=(np.log(left), np.log(right)), method="bounded",
+                          options={"xatol": 1e-10})
+    best, where = (-float(res.fun), float(np.exp(res.x))) if -res.fun > g[k] else (
+        float(g[k]), float(w[k]))
+    _log.debug("AB13DD peak %.10g at %.6g rad/s is below the attained gain %.10g at %.6g rad/s: "
+               "using the latter", gpeak, fpeak, best, where)
+    return best, where
 
 
 def hinf_norm(sys, *, tol: float = 1e-10) -> HinfNorm:
-    """L-infinity norm of a continuous-time system by SLICOT AB13DD.
+    """H-infinity norm of a continuous-time system (SLICOT AB13DD), ``inf`` unless it is stable.
 
-    For a stable system this is the H-infinity norm. A pole on the imaginary axis gives ``inf``.
+    The H-infinity norm is the peak gain ``sup_ω σ̄(G(jω))`` of a *stable* system. For a system
+    that is unstable or marginal (a pole on the imaginary axis to working precision, e.g. an
+    integrator), the norm is ``inf`` (as MATLAB's ``hinfnorm``): ``value = inf``,
+    ``omega = nan``, ``stable = False`` and ``reason`` gives the deciding pole. Stability is that
+    of the realization's poles, decided by :func:`robustctl.stability.stability` (rounding
+    bands, not the sign bit). For the peak gain on the imaginary axis whatever the poles, use
+    :func:`linf_norm`.
 
     Parameters
     ----------
     sys : control.StateSpace or control.TransferFunction
-        Continuous-time system.
+        Continuous-time system with finite coefficients.
     tol : float
         Relative accuracy passed to AB13DD.
 
@@ -56,7 +167,7 @@ def hinf_norm(sys, *, tol: float = 1e-10) -> HinfNorm:
     Raises
     ------
     DimensionError
-        If ``sys`` is not a continuous-time system or has non-finite data.
+        If ``sys`` is not a continuous-time system or has NaN or infinite coefficients.
     SolverError
         If AB13DD fails.
 
@@ -66,30 +177,60 @@ def hinf_norm(sys, *, tol: float = 1e-10) -> HinfNorm:
     >>> n = hinf_norm(ct.ss(-1.0, 1.0, 1.0, 0.0))
     >>> round(n.value, 12), round(n.omega, 12)
     (1.0, 0.0)
+    >>> u = hinf_norm(ct.tf([1.0], [1.0, -1.0]))  # unstable: the L-infinity norm would be 1
+    >>> u.value, u.stable, u.reason
+    (inf, False, 'unstable: 1 pole(s) beyond rounding, worst pole 1+0j (rounding band 1e-09)')
     """
-    sys = _as_ss(sys)
-    if not ct.isctime(sys, strict=False):
-        raise DimensionError(f"hinf_norm needs a continuous-time system; got dt = {sys.dt!r}")
-    A, B, C, D = (np.asarray(x, dtype=float) for x in (sys.A, sys.B, sys.C, sys.D))
-    for name, x in (("A", A), ("B", B), ("C", C), ("D", D)):
-        if not np.all(np.isfinite(x)):
-            raise DimensionError(f"hinf_norm: sys.{name} has non-finite entries")
-    n, m, p = A.shape[0], D.shape[1], D.shape[0]
-    if m == 0 or p == 0:
-        return HinfNorm(0.0, 0.0)
-    if n == 0:
-        return HinfNorm(float(np.linalg.norm(D, 2)), float("inf"))
-    slycot = require("slycot", "the H-infinity norm (AB13DD)")
-    with single_blas_thread():
-        # Balance first: with states in very different units (the SCARA joint: time constants
-        # 1e-4 .. 2e3 s⁻¹) an axis test relative to the unbalanced ‖A‖ would swallow slow poles.
-        A, B, C = balance_matrices(A, B, C)
-        poles = np.linalg.eigvals(A)
-        on_axis = np.abs(poles.real) <= 1e-12 * max(1.0, np.linalg.norm(A, 1))
-        if np.any(on_axis):
-            return HinfNorm(float("inf"), float(np.min(np.abs(poles[on_axis].imag))))
-        try:
-            gpeak, fpeak = slycot.ab13dd("C", "I", "S", "D", n, m, p, A, np.eye(n), B, C, D, tol)
-        except Exception as exc:  # slycot raises its own SlycotError subclasses
-            raise SolverError(f"SLICOT AB13DD failed: {exc}") from exc
-    return HinfNorm(float(gpeak), float(fpeak))
+    A, B, C, D = _matrices(_checked("hinf_norm", sys))
+    verdict = pole_stability(A)
+    if not verdict.stable:
+        return HinfNorm(math.inf, math.nan, stable=False, reason=verdict.describe())
+    return _peak(A, B, C, D, tol, stable=True)
+
+
+def linf_norm(sys, *, tol: float = 1e-10) -> HinfNorm:
+    """L-infinity norm ``sup_ω σ̄(G(jω))`` of a continuous-time system (SLICOT AB13DD).
+
+    Unstable poles are allowed: this is the peak gain of the frequency response, with no
+    stability judgement (for a stable system it is the H-infinity norm). A pole ON the
+    imaginary axis makes the gain unbounded: no error is raised, the result is ``value = inf``
+    with ``omega`` that pole's frequency and ``reason`` saying so. "On the axis" is the test
+    AB13DD needs: ``|Re λ| <= 1e-12 max(1, ‖A_b‖₁)`` after SLICOT TB01ID balancing; it is much
+    narrower than the rounding band of :func:`robustctl.stability.stability`, so a slow stable
+    pole that the classifier calls marginal still gets its (large, finite) peak here.
+    ``stable`` reports the classifier's verdict.
+
+    Use it where stability is settled elsewhere (a closed loop checked for internal stability,
+    the stable part of an additive split) or is not the question.
+
+    Parameters
+    ----------
+    sys : control.StateSpace or control.TransferFunction
+        Continuous-time system with finite coefficients.
+    tol : float
+        Relative accuracy passed to AB13DD.
+
+    Returns
+    -------
+    HinfNorm
+        ``value``, ``omega`` [rad/s]; ``stable`` is the realization's stability.
+
+    Raises
+    ------
+    DimensionError
+        If ``sys`` is not a continuous-time system or has NaN or infinite coefficients.
+    SolverError
+        If AB13DD fails.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> n = linf_norm(ct.tf([1.0], [1.0, -1.0]))  # |1/(jω - 1)| peaks at ω = 0
+    >>> round(n.value, 12), round(n.omega, 12), n.stable
+    (1.0, 0.0, False)
+    >>> r = linf_norm(ct.tf([1.0], [1.0, 0.0, 4.0]))  # undamped poles at ±2j
+    >>> r.value, round(r.omega, 12)
+    (inf, 2.0)
+    """
+    A, B, C, D = _matrices(_checked("linf_norm", sys))
+    return _peak(A, B, C, D, tol, stable=pole_stability(A).stable)

@@ -175,6 +175,9 @@ def stability(sys, *, rtol: float = DEFAULT_RTOL, margin: float = 0.0) -> Stabil
     """
     import control as ct
 
+    from ._validate import finite_lti
+
+    finite_lti("sys", sys)  # before ct.ss: a tf with NaN coefficients hangs SLICOT TD04AD
     ss = sys if isinstance(sys, ct.StateSpace) else ct.ss(sys)
     discrete = bool(ss.dt)  # 0 or None: continuous; True or a sampling time: discrete
     return pole_stability(np.asarray(ss.A), discrete=discrete, rtol=rtol, margin=margin)

@@ -55,7 +55,6 @@ def _check_name(name) -> str:
     return name
 
 
-
 class _Element(_Arithmetic):
     """Immutability, equality by value, and the element's own LFT."""
 
@@ -124,6 +123,12 @@ class UReal(_Element):
             raise UncertaintyError(
                 f"UReal {name!r}: give exactly one of range=(lo, hi), percent= or plusminus=; "
                 f"got {len(given)}"
+            )
+        if percent is not None and nom == 0:
+            raise UncertaintyError(
+                f"UReal {name!r}: percent={percent!r} of a zero nominal is zero, so the range "
+                "would be the single point 0; give the deviation in absolute terms, e.g. "
+                "plusminus=0.1 or range=(-0.1, 0.1)"
             )
         if range is not None:
             lo, hi = self._pair("range", range)

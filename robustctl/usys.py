@@ -407,7 +407,13 @@ class UncertainSystem:
         """
         if sign not in (-1, 1):
             raise UncertaintyError(f"sign must be -1 or +1; got {sign!r}")
-        return _binary(self, other, functools.partial(_feedback_k, sign=sign), what="feedback")
+        return _binary(
+            self,
+            other,
+            functools.partial(_feedback_k, sign=sign),
+            what="feedback",
+            names=("self", "other"),
+        )
 
     def lower_lft(self, K) -> UncertainSystem:
         """``F_l(self, K)``: ``K`` reads the last ``K.ninputs`` outputs, drives the last inputs.
@@ -421,7 +427,7 @@ class UncertainSystem:
         >>> N.names, round(float(control.dcgain(N.substitute({"k": 3.0}))), 12)
         (('k',), 0.75)
         """
-        return _binary(self, K, _lower_k, what="lower LFT")
+        return _binary(self, K, _lower_k, what="lower LFT", names=("self", "K"))
 
     def append(self, *others) -> UncertainSystem:
         """Block-diagonal concatenation with ``others`` (inputs and outputs stacked)."""
@@ -606,23 +612,26 @@ def _element_for(block: Block, name: str, elem) -> tuple:
     return (elem, block.repeats)
 
 
-def _to_lft(x) -> _Lft:
+def _to_lft(x, argname: str = "operand") -> _Lft:
     if isinstance(x, UncertainSystem):
         return x._lft
     if isinstance(x, UMatrix | UReal | UComplex | ULTIDyn):
         H = umat(x)
         static = UncertainSystem.from_system_matrix(H, 0, dt=None)
         return static._lft if isinstance(static, UncertainSystem) else _Lft(static, ())
-    return _Lft(as_statespace(x, "system"), ())
+    return _Lft(as_statespace(x, argname), ())
 
 
 def _negate(x):
     return _binary(-1.0, x, _series_k)
 
 
-def _binary(a, b, connection, *, what: str = "interconnection"):
+def _binary(
+    a, b, connection, *, what: str = "interconnection", names=("left operand", "right operand")
+):
     """``connect`` on anything that converts to an LFT; an UncertainSystem (or StateSpace)."""
-    return UncertainSystem._wrap(connect(_to_lft(a), _to_lft(b), connection, what=what))
+    la, lb = _to_lft(a, names[0]), _to_lft(b, names[1])
+    return UncertainSystem._wrap(connect(la, lb, connection, what=what))
 
 
 def _fold(systems, connection, what: str):

@@ -15,6 +15,7 @@ from robustctl.lft import (
     close_static_loop,
     lft_lower,
     lft_upper,
+    loop_singularity,
     reduce_lft,
     star,
 )
@@ -158,3 +159,153 @@ def test_reduce_lft_is_exact(seed):
         before = D + C @ full @ np.linalg.solve(np.eye(n) - A @ full, B)
         after = D + Cr @ red @ np.linalg.solve(np.eye(sum(reps)) - Ar @ red, Br)
         np.testing.assert_allclose(after, before, rtol=1e-9, atol=1e-9)
+
+
+# -- well-posedness: scale invariant, still refusing singular loops -------------------------------
+def _fr_balanced(sys, omega=OMEGA):
+    """Frequency response on a diagonally balanced realization (the same system).
+
+    High-gain loops have A entries of 1e11 next to O(1) ones; evaluating (jωI − A)⁻¹ on the raw
+    realization then loses digits that the balanced one keeps.
+    """
+    import scipy.linalg
+
+    A, B, C, D = sys.A, sys.B, sys.C, sys.D
+    if A.size:
+        sc = scipy.linalg.matrix_balance(A, permute=False, separate=True)[1][0]
+        A, B, C = A * sc[None, :] / sc[:, None], B / sc[:, None], C * sc[None, :]
+    return C @ np.linalg.solve(1j * omega[:, None, None] * np.eye(len(A)) - A, B) + D
+
+
+def _tracking_plant(G):
+    """Inputs (r, u), outputs (z, y): z = G u, y = r − G u, so F_l(·, C) = feedback(G C, 1)."""
+    G = control.ss(G)
+    B = np.hstack([np.zeros((G.nstates, 1)), G.B])
+    D = np.array([[0.0, G.D[0, 0]], [1.0, -G.D[0, 0]]])
+    return control.ss(G.A, B, np.vstack([G.C, -G.C]), D)
+
+
+def test_loop_singularity_is_invariant_under_channel_scaling():
+    """ρ(|L⁻¹|E) is unchanged by L → S L T (E → S E T), while cond(L) changes by orders."""
+    rng = np.random.default_rng(3)
+    L = np.eye(3) - 0.4 * rng.standard_normal((3, 3))
+    E = np.eye(3) + np.abs(np.eye(3) - L)
+    S, T = np.diag([1e-6, 1.0, 1e5]), np.diag([1e4, 1e-3, 1.0])
+    assert np.linalg.cond(S @ L @ T) > 1e6 * np.linalg.cond(L)
+    assert loop_singularity(S @ L @ T, S @ E @ T) == pytest.approx(loop_singularity(L, E), rel=1e-9)
+
+
+@pytest.mark.parametrize("gain", [1e5, 1e11, 1e14])
+def test_large_gains_are_well_posed(gain):
+    """A gain in series makes a unit-triangular loop matrix (det 1) however large the gain, and
+    negative feedback through a feed-through makes 1 + 0.5·gain: both well posed (before, both
+    were refused once cond(I − K·D) ≈ gain² passed 1e10). The reference is the closed form
+    T = L/(1 + L), L = gain·G(jω); python-control's own feedback is not one (its T(0) is off by
+    6e-6 at gain 1e11 with this feed-through)."""
+    strictly_proper = control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]])
+    with_feedthrough = control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.5]])
+    for G in (strictly_proper, with_feedthrough):
+        cl = star(_tracking_plant(G), [[gain]], 1, 1)
+        loop = gain * _fr(G)
+        _close(_fr_balanced(cl), loop / (1 + loop), rtol=1e-9)
+    chain = star(np.array([[0.0, 1.0], [1.0, 0.0]]), [[gain]], 1, 1)  # z = u = gain·y, y = w
+    assert chain.D[0, 0] == gain
+
+
+def test_high_gain_lead_controller_in_lft_lower_and_star():
+    """F_l(P, C) for C(∞) = 1e6 equals python-control's feedback(G C, 1) to 1e-9 (the lead's
+    DC gain is 1e4, so its realization cancels only 2 of 16 digits)."""
+    s = control.tf("s")
+    G = control.ss(control.tf([50.0], [1.0, 3.0, 0.0]))
+    C = control.ss(1e4 * (s + 1) / (0.01 * s + 1))
+    ref = control.feedback(G * C, 1)
+    for cl in (lft_lower(_tracking_plant(G), C), star(_tracking_plant(G), C, 1, 1)):
+        _close(_fr_balanced(cl), _fr_balanced(ref), rtol=1e-9)
+
+
+def test_scara_cascade_controller_in_lft_lower():
+    """MATLAB's feedback(G*C, 1) with C = 100((s+1)/(0.001 s+1))³ on the SCARA joint: C(∞) = 1e11
+    against C(0) = 100, so any realization of C cancels 9 of 16 digits and two exact routes agree
+    to ~1e-16·1e9 = 1e-7 (python-control's own feedback is 2e-7 from L/(1+L) evaluated on the same
+    realization); hence 1e-6 here, and 1e-9 on the well-conditioned loops above."""
+    from plants.bosch_scara import uncertain_joint_model
+
+    s = control.tf("s")
+    G = uncertain_joint_model(1)[0, 0].nominal
+    C = control.ss(100 * ((s + 1) / (0.001 * s + 1)) ** 3)
+    omega = np.logspace(-2, 5, 60)
+    loop = _fr_balanced(G, omega) * _fr_balanced(C, omega)
+    for cl in (lft_lower(_tracking_plant(G), C), control.feedback(G * C, 1)):
+        _close(_fr_balanced(cl, omega), loop / (1 + loop), rtol=1e-6)
+
+
+def test_ill_posed_loops_are_still_refused():
+    """Singular (P22 = K = 1), singular to rounding, and a rank-one-deficient 2 × 2 loop."""
+    P = control.ss([[-1.0]], [[1.0, 0.0]], [[1.0], [0.0]], [[0.0, 0.0], [0.0, 1.0]])
+    for k in (1.0, 1.0 + 4e-16, 1.0 - 2e-16):
+        with pytest.raises(DimensionError, match="not well posed"):
+            lft_lower(P, [[k]])
+    Q = np.linalg.qr(np.random.default_rng(1).standard_normal((2, 2)))[0]
+    D22 = Q @ np.diag([1.0, 0.3]) @ Q.T  # I − D22 is singular up to rounding
+    P2 = as_statespace(np.block([[np.zeros((1, 1)), np.ones((1, 2))], [np.ones((2, 1)), D22]]))
+    with pytest.raises(DimensionError, match="not well posed"):
+        lft_lower(P2, np.eye(2))
+    with pytest.raises(DimensionError, match="not well posed"):
+        lft_upper(np.array([[1.0 + 1e-15, 1.0], [1.0, 0.0]]), [[1.0]])
+
+
+@pytest.mark.parametrize(
+    "eps, well_posed",
+    [(1e-6, True), (1e-9, True), (1e-11, False)],
+)
+def test_threshold_of_ill_posedness(eps, well_posed):
+    """Positive feedback 1 − k d with k d = 1 − eps: ρ = (1 + k d)/eps ≈ 2/eps against the
+    threshold 1e10 (a relative change of 1e-10 of the loop gain would make it singular)."""
+    P = control.ss([[-1.0]], [[1.0, 0.0]], [[1.0], [0.0]], [[0.0, 0.0], [0.0, 1.0]])
+    if not well_posed:
+        with pytest.raises(DimensionError, match="not well posed"):
+            lft_lower(P, [[1.0 - eps]])
+        return
+    cl = lft_lower(P, [[1.0 - eps]])
+    # u = k y, y = u + 0·x: the gain loop is u = k·u, so the input does not reach u and
+    # F_l = P11 = 1/(s + 1) exactly
+    _close(_fr(cl), _fr(control.ss(-1.0, 1.0, 1.0, 0.0)), rtol=1e-12)
+
+
+# -- shapes at the boundary -----------------------------------------------------------------------
+_P22 = control.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0]], np.zeros((2, 2)))  # 2 × 2, w/u and z/y
+
+
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (
+            lambda: lft_lower(_P22, np.ones((2, 2))),
+            r"K is 2×2 .* P is 2×2; expected K of at most 1×1",
+        ),
+        (
+            lambda: lft_lower(_P22, control.tf([[[1]], [[1]]], [[[1, 1]], [[1, 1]]])),
+            r"K is 2×1 .*expected K of at most 1×1",
+        ),
+        (lambda: lft_lower(_P22, np.ones(3)), r"K is 1×3 .*expected K of at most 1×1"),
+        (lambda: lft_lower(_P22, [[1.0, 2.0], [3.0]]), "K must be a rectangular matrix"),
+        (lambda: lft_lower(_P22, []), r"K is an empty matrix \(shape \(1, 0\)\)"),
+        (lambda: lft_lower(_P22, [[1.0]], nu=1.5), "nu must be a non-negative integer, got 1.5"),
+        (lambda: lft_lower(_P22, [[1.0]], nu=2, ny=1), r"K is 1×1 .*expected K of shape 2×1"),
+        (lambda: lft_upper(_P22, np.ones((2, 2))), r"Δ is 2×2 .*expected Δ of at most 1×1"),
+        (lambda: lft_upper(_P22, [[1.0, 2.0], [3.0]]), "Delta must be a rectangular matrix"),
+        (
+            lambda: lft_upper(np.ones((5, 3, 3)), np.ones((4, 1, 1))),
+            r"stacks of M \(shape \(5, 3, 3\)\) and Delta \(shape \(4, 1, 1\)\)",
+        ),
+        (lambda: star(_P22, [[1.0]], 2, 1), r"nu = 2 .*expected nu ≤ 1"),
+        (lambda: star(_P22, [[1.0]], 1, 2), r"ny = 2 .*expected ny ≤ 1"),
+        (lambda: star([[1.0]], [[1.0]], 1, 1), "has 0 inputs and 0 outputs"),
+        (lambda: star(_P22, [[1.0, 2.0], [3.0]], 1, 1), "Q must be a rectangular matrix"),
+    ],
+)
+def test_wrong_shapes_raise_dimension_error(call, match):
+    """Every wrong shape is a DimensionError naming the argument, the expected and found shape
+    (before: control.ControlDimension or numpy's ValueError leaked for several of these)."""
+    with pytest.raises(DimensionError, match=match):
+        call()

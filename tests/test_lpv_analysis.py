@@ -6,7 +6,7 @@ import control as ct
 import numpy as np
 import pytest
 
-from robustctl.errors import BackendMissing, DimensionError, InfeasibleError
+from robustctl.errors import DimensionError, InfeasibleError, InvalidOptionError
 from robustctl.lpv import PolytopicSystem, quadratic_hinf
 from robustctl.norms import hinf_norm
 
@@ -88,6 +88,6 @@ def test_unstable_vertex_is_named():
 def test_bad_inputs():
     with pytest.raises(DimensionError, match="PolytopicSystem"):
         quadratic_hinf(ct.ss(-1.0, 1.0, 1.0, 0.0))
-    with pytest.raises(BackendMissing, match="not_a_solver"):
+    with pytest.raises(InvalidOptionError, match="not_a_solver"):
         quadratic_hinf(PolytopicSystem([ct.ss(-1.0, 1.0, 1.0, 0.0)], [[0.0]]),
                        solver="not_a_solver")

@@ -6,7 +6,7 @@ import control as ct
 import numpy as np
 import pytest
 
-from robustctl.errors import AssumptionError, BackendMissing, DimensionError, InfeasibleError
+from robustctl.errors import AssumptionError, DimensionError, InfeasibleError, InvalidOptionError
 from robustctl.hinf import hinfsyn
 from robustctl.lft import lft_lower
 from robustctl.lpv import PolytopicSystem, lpv_hinfsyn, quadratic_hinf, system_matrix
@@ -146,7 +146,7 @@ def test_c2_dependence_and_bad_arguments():
         lpv_hinfsyn(one, 1, 1, backoff=-0.1)
     with pytest.raises(DimensionError, match="PolytopicSystem"):
         lpv_hinfsyn(model([0.0]), 1, 1)
-    with pytest.raises(BackendMissing, match="not_a_solver"):
+    with pytest.raises(InvalidOptionError, match="not_a_solver"):
         lpv_hinfsyn(one, 1, 1, solver="not_a_solver")
 
 

@@ -45,8 +45,12 @@ def test_third_order_gain_margin_closed_form(k):
 
 
 def test_unstable_loop_detected():
-    m = loop_metrics(ct.tf([10.0], [1, 3, 3, 1]), ct.tf([1], [1]))  # k = 10 > 8
-    assert not m.stable and m.gm == pytest.approx(0.8, rel=1e-9)
+    # k = 10 > 8: 1/|L(j√3)| = 0.8 < 1. The closed loop is unstable, so no margin or peak is
+    # reported (nan); the phase crossover of L itself is still at ω = √3.
+    m = loop_metrics(ct.tf([10.0], [1, 3, 3, 1]), ct.tf([1], [1]))
+    assert not m.stable
+    assert all(math.isnan(x) for x in (m.ms, m.mt, m.gm, m.pm, m.bandwidth))
+    assert m.w180 == pytest.approx(math.sqrt(3.0), rel=1e-9)
 
 
 def test_hidden_unstable_cancellation_detected():
@@ -116,3 +120,38 @@ def test_step_metrics_default_grid_and_errors():
         step_metrics(ct.ss([], [], [], np.eye(2)))
     with pytest.raises(DimensionError, match="increasing"):
         step_metrics(ct.tf([1], [1, 1]), t=[0.0, 2.0, 1.0])
+
+
+def test_unstable_loop_reports_nan_not_perfect_margins():
+    # G = 1/(s+1), K = -2: closed-loop pole at s = +1. S = (s+1)/(s-1) is all-pass (|S| = 1) and
+    # L never crosses -180°, which read as Ms = 1, GM = inf: a perfect loop. Now nan throughout.
+    m = loop_metrics(ct.tf([1], [1, 1]), ct.tf([-2], [1]))
+    assert not m.stable
+    assert all(math.isnan(x) for x in (m.ms, m.mt, m.gm, m.pm, m.bandwidth))
+
+
+def test_marginal_closed_loop_is_not_stable():
+    # G = 1/(s-1), K = 1: the closed-loop pole is at s = 0 exactly (1 + L = s/(s-1))
+    m = loop_metrics(ct.tf([1], [1, -1]), ct.tf([1], [1]))
+    assert not m.stable and math.isnan(m.ms) and math.isnan(m.gm)
+
+
+def test_unstable_open_loop_with_stable_closed_loop_keeps_its_numbers():
+    # G = 1/(s-1), K = 2: closed loop 2/(s+1) is stable; S = (s-1)/(s+1) is all-pass, T = 2/(s+1)
+    m = loop_metrics(ct.tf([1], [1, -1]), ct.tf([2], [1]))
+    assert m.stable
+    assert m.ms == pytest.approx(1.0, rel=1e-9) and m.mt == pytest.approx(2.0, rel=1e-9)
+
+
+@pytest.mark.parametrize("den", [[1, -1], [1, 0], [1, 1, 0], [1, 0, 4]],
+                         ids=["unstable", "integrator", "lag-integrator", "undamped"])
+def test_step_metrics_of_unstable_or_marginal_system_are_nan(den):
+    # 1/(s-1) used to give steady_state 999, overshoot 0 and settling 6.9 s
+    m = step_metrics(ct.tf([1], den), t=np.linspace(0, 10, 1001))
+    assert not m.stable
+    assert all(math.isnan(getattr(m, f)) for f in
+               ("overshoot", "rise_time", "settling_time", "steady_state", "peak", "peak_time"))
+
+
+def test_step_metrics_of_stable_system_say_stable():
+    assert step_metrics(ct.tf([1], [1, 1])).stable

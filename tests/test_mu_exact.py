@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from robustctl.blocks import BlockStructure
-from robustctl.errors import DimensionError, UncertaintyError
+from robustctl.errors import DimensionError, InvalidOptionError, UncertaintyError
 from robustctl.mu import mu_bounds, mussv
 
 
@@ -143,3 +143,9 @@ def test_empty_and_non_square_repeated_blocks():
         mu_bounds(np.ones((3, 2)), [Block("real", 2, 3, "dJ")])
     with pytest.raises(UncertaintyError, match=r"\(complex\).*square"):
         mussv(np.ones((1, 3, 2)), [Block("complex", 2, 3)], [1.0])
+
+
+def test_unknown_method_is_an_invalid_option_listing_the_choices():
+    with pytest.raises(InvalidOptionError, match=r"method='nosuch' .*'fast', 'lmi'") as info:
+        mu_bounds(np.eye(2), [("complex", 1), ("complex", 1)], method="nosuch")
+    assert isinstance(info.value, ValueError)  # still caught by ``except ValueError``

@@ -119,3 +119,15 @@ def test_scara_hinf_worst_case_pole():
     assert check["re_over_abs"] < 1e-6
     assert check["frequency_error"] < 1e-6
     assert ra.rs.peak_lower <= ra.rs.peak_upper * (1 + 1e-9)
+
+
+def test_marginal_closed_loop_is_named_marginal():
+    # an undamped pole pair at ±1j: not unstable, but on the stability boundary
+    N = control.ss([[0.0, 1.0], [-1.0, 0.0]], [[0.0, 0.0], [1.0, 1.0]], [[0.5, 0.0], [0.2, 0.0]],
+                   np.zeros((2, 2)))
+    for run in (lambda: robust_analysis(N, [("real", 1)], (1, 1), [0.5, 2.0]),
+                lambda: worst_case_gain_curve(N, [("real", 1)], (1, 1), [0.5, 2.0],
+                                              verbose=False)):
+        with pytest.raises(AssumptionError, match="marginal: pole") as info:
+            run()
+        assert info.value.assumption == "nominal stability" and "-eps" in str(info.value)

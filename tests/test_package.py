@@ -42,8 +42,8 @@ def test_backend_guard_names_the_remedy():
     assert not _backends.available("a_backend_that_does_not_exist")
     with pytest.raises(errors.BackendMissing, match="pip install a_backend_that_does_not_exist"):
         _backends.require("a_backend_that_does_not_exist", "testing")
-    with pytest.raises(errors.BackendMissing, match="not installed for cvxpy"):
-        _backends.cvxpy_solver("NO_SUCH_SOLVER")
+    with pytest.raises(errors.InvalidOptionError, match="not a cvxpy solver name"):
+        _backends.cvxpy_solver("NO_SUCH_SOLVER")  # a typo, not a missing install
 
 
 def test_single_blas_thread_limits_and_restores():

@@ -58,9 +58,15 @@ def freqresp(sys: ct.StateSpace, omega: np.ndarray = OMEGA) -> np.ndarray:
     return C @ np.linalg.solve(M, np.broadcast_to(B, (len(omega), *B.shape))) + D
 
 
-def within(value: float, bound: float, sigma1: float) -> bool:
-    """``value <= bound`` up to the rounding described at RTOL_BOUND."""
-    return value <= bound * (1 + RTOL_BOUND) + ATOL_BOUND * sigma1
+def within(value: float, bound: float, sigma1: float, stiffness: float = 1.0) -> bool:
+    """``value <= bound`` up to the rounding described at RTOL_BOUND.
+
+    ``stiffness`` (``max |p| / min |p|`` of the poles) scales the absolute part: near the
+    slowest pole the frequency response of a realization is only known to about
+    ``eps·stiffness`` relative, and so is the reduced model built from it.
+    """
+    atol = max(ATOL_BOUND, np.finfo(float).eps * stiffness)
+    return value <= bound * (1 + RTOL_BOUND) + atol * sigma1
 
 
 def grid_error(G: ct.StateSpace, Gr: ct.StateSpace) -> float:
@@ -203,12 +209,17 @@ def test_stiff_thesis_controller(method):
     K = thesis_reduced_controller()
     hsv = hankel_singular_values(K)
     np.testing.assert_allclose(hsv, scipy_hsv(K), rtol=1e-6)
+    mags = np.abs(np.linalg.eigvals(K.A))
+    stiff = mags.max() / mags.min()  # 1e10
     for k in (1, 2, 3):
         red = method(K, k)
         assert red.n_unstable == 0 and red.order == k
         assert np.all(np.linalg.eigvals(red.reduced.A).real < 0)
-        assert within(red.error_lower_bound, red.error_hinf, hsv[0])
-        assert within(red.error_hinf, red.error_upper_bound, hsv[0])
+        assert within(red.error_lower_bound, red.error_hinf, hsv[0], stiff)
+        # measured: Hankel-norm order 3 exceeds σ4 + β by 1.3e-6 (2.9e-7 σ1), confirmed in
+        # 50-digit arithmetic at 0.002 rad/s, next to the -1.2e-3 pole (AB13DD had reported
+        # the smaller value at ω = inf and hid it); eps·stiffness = 2e-6 covers it
+        assert within(red.error_hinf, red.error_upper_bound, hsv[0], stiff)
         if method is hankel_norm_approx:
             assert red.error_hankel == pytest.approx(hsv[k], rel=1e-6)
     # the near-integrator is kept as an unstable mode once the margin covers it

@@ -234,3 +234,105 @@ def test_scalars_broadcast_like_python_control():
     _assert_same((V * MASS).substitute(vals), Vv * 2.5)
     zero = (V - V).simplify()
     assert isinstance(zero, control.StateSpace) and np.allclose(zero.D, 0.0)
+
+
+# -- high-gain interconnections (well-posedness is scale invariant) -----------------------------
+def _fr_balanced(sys, omega=OMEGA):
+    """Frequency response on a diagonally balanced realization of ``sys`` (the same system):
+    a high-gain loop has A entries of 1e11 next to O(1) ones, which the raw evaluation of
+    (jωI − A)⁻¹ does not survive (python-control's is off by 2e-3 at 1e5 rad/s on the SCARA
+    loop below)."""
+    import scipy.linalg
+
+    A, B, C, D = sys.A, sys.B, sys.C, sys.D
+    if A.size:
+        sc = scipy.linalg.matrix_balance(A, permute=False, separate=True)[1][0]
+        A, B, C = A * sc[None, :] / sc[:, None], B / sc[:, None], C * sc[None, :]
+    return C @ np.linalg.solve(1j * omega[:, None, None] * np.eye(len(A)) - A, B) + D
+
+
+def _assert_close_fr(sys, ref, rtol, omega=OMEGA):
+    a, b = _fr_balanced(sys, omega), _fr_balanced(ref, omega)
+    np.testing.assert_allclose(a, b, rtol=rtol, atol=rtol * np.max(np.abs(b)))
+
+
+def test_large_static_gain_in_series_and_feedback():
+    """P·1e5 and P.feedback(1e5) were refused as "not well posed" (cond(I − K·D) = 1e10 for a
+    unit-triangular loop); they equal python-control's series and feedback (same arithmetic
+    on the nominal and on a sample: 1e-9)."""
+    G = _uncertain_msd()
+    gain = control.ss([], [], [], [[1e5]])
+    for vals in ({}, {"m": 4.1, "c": 0.85, "k": 1.6}):
+        Gv = G.substitute(vals)
+        _assert_close_fr((G * gain).substitute(vals), Gv * gain, rtol=1e-9)
+        _assert_close_fr((gain * G).substitute(vals), gain * Gv, rtol=1e-9)
+        _assert_close_fr(G.feedback(gain).substitute(vals), control.feedback(Gv, gain), 1e-9)
+        _assert_close_fr(G.feedback(1e5).substitute(vals), control.feedback(Gv, gain), 1e-9)
+
+
+def test_high_gain_lead_loop_on_an_ureal_system():
+    """(G·C).feedback(1) with C(∞) = 1e6 (its DC gain 1e4, so C's realization cancels 2 of 16
+    digits): equal to python-control's feedback(G_v·C, 1) at the nominal and a sample, 1e-9."""
+    s = control.tf("s")
+    k = UReal("k", 50.0, percent=20)
+    G = k * control.tf([1.0], [1.0, 3.0, 0.0])
+    C = control.ss(1e4 * (s + 1) / (0.01 * s + 1))
+    T = (G * C).feedback(1)
+    for vals in ({}, {"k": 58.0}):
+        _assert_close_fr(T.substitute(vals), control.feedback(G.substitute(vals) * C, 1), 1e-9)
+
+
+def test_scara_cascade_loop_as_in_matlab():
+    """(P * C).feedback(1), C = 100((s+1)/(0.001 s+1))³, on the SCARA joint model: the loop
+    MATLAB closes. C(∞) = 1e11 against C(0) = 100, so every realization of C cancels 9 of 16
+    digits and two exact routes agree to ~1e-16·1e9 = 1e-7 (python-control's own feedback is
+    2e-7 from L/(1+L) on the same realization): checked against python-control's feedback at
+    the nominal and at samples, 1e-6; the 1e-9 checks are the well-conditioned loops above."""
+    from plants.bosch_scara import uncertain_joint_model
+
+    s = control.tf("s")
+    P = uncertain_joint_model(1)[0, 0]
+    C = control.ss(100 * ((s + 1) / (0.001 * s + 1)) ** 3)
+    T = (P * C).feedback(1)
+    assert T.names == P.names and T.nstates == P.nstates + C.nstates
+    omega = np.logspace(-2, 5, 60)
+    for vals in [{}, *P.sample_values(2, rng=3)]:
+        ref = control.feedback(P.substitute(vals) * C, 1)
+        _assert_close_fr(T.substitute(vals), ref, rtol=1e-6, omega=omega)
+
+
+def test_ill_posed_uncertain_loops_are_still_refused():
+    """Positive feedback of k·g through 1/k, g = 1 (exactly, and to rounding): 1 − g = 0."""
+    k = UReal("k", 2.0, percent=20)
+    G = k * control.tf([1.0], [1.0, 1.0])
+    for gain in (1.0, 1.0 + 4e-16):
+        with pytest.raises(DimensionError, match="feedback is not well posed"):
+            (G + k * _gain([[gain]])).feedback(1 / k, sign=1)
+
+
+# -- shapes at the boundary of lower_lft / feedback ------------------------------------------
+@pytest.mark.parametrize(
+    "K, match",
+    [
+        (np.ones((2, 2)), r"K is 2×2 \(outputs × inputs\) but the system is 2×2; expected K of at"),
+        (control.tf([[[1]], [[1]]], [[[1, 1]], [[1, 1]]]), r"K is 2×1 .*at most 1×1"),
+        ([[1.0, 2.0], [3.0]], "K must be a rectangular matrix"),
+        ([], r"K is an empty matrix"),
+        ("gain", "K must be a StateSpace, TransferFunction or numeric matrix"),
+    ],
+)
+def test_lower_lft_with_a_wrong_shaped_k(K, match):
+    G = _uncertain_msd()
+    P = vstack(hstack(G, G), hstack(-G, -G))
+    with pytest.raises(DimensionError, match=match):
+        P.lower_lft(K)
+
+
+def test_feedback_with_a_wrong_shaped_path():
+    G = _uncertain_msd()
+    with pytest.raises(DimensionError, match=r"needs a 1×1 feedback path; got 2×2"):
+        G.feedback(np.ones((2, 2)))
+    with pytest.raises(DimensionError, match="other must be a rectangular matrix"):
+        G.feedback([[1.0, 2.0], [3.0]])
+    with pytest.raises(DimensionError, match="right operand is an empty matrix"):
+        G * []

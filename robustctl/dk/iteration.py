@@ -37,6 +37,7 @@ import numpy as np
 from ..blocks import BlockStructure
 from ..errors import AssumptionError, DimensionError, InfeasibleError, SolverError
 from ..lft import lft_lower
+from ..stability import pole_stability
 from .result import DKIteration, DKResult
 from .scaling import ScalingFit, augmented_scalings, channel_groups, fit_dscales, scaled_plant
 
@@ -343,7 +344,8 @@ def _record(k, problem, K, gamma, scaling: ScalingFit | None, t_syn, t_fit):
 
 def _analyse(N: ct.StateSpace, problem: _Problem) -> _Analysis:
     """Mixed-μ bounds of the closed loop and the complex-μ D-scales for the next step."""
-    if N.nstates and np.max(np.linalg.eigvals(N.A).real) >= 0:
+    # A pole on the axis to working precision counts as unstable: no μ of such a loop is finite.
+    if not pole_stability(N.A).stable:
         nan = np.full(problem.omega.size, np.nan)
         return _Analysis(
             False, nan, nan, nan, np.nan, np.nan, np.nan, np.zeros((0, 0)), np.zeros((0, 0, 0))

@@ -14,7 +14,9 @@ import numbers
 import control as ct
 import numpy as np
 
+from .._validate import finite_lti, finite_real
 from ..errors import AssumptionError, DimensionError
+from ..stability import pole_stability
 from .synthesis import HinfResult, hinfsyn
 
 __all__ = ["augw", "mixsyn"]
@@ -39,10 +41,12 @@ def _weight(name: str, W, size: int) -> ct.StateSpace | None:
     if W is None:
         return None
     if isinstance(W, numbers.Real) and not isinstance(W, bool):
-        return ct.ss([], [], [], float(W) * np.eye(size))
+        c = finite_real(f"mixsyn: weight {name}", W, DimensionError)
+        return ct.ss([], [], [], c * np.eye(size))
     if not isinstance(W, ct.TransferFunction | ct.StateSpace):
         raise DimensionError(f"mixsyn: {name} must be None, a number or an LTI system, got "
                              f"{type(W).__name__}")
+    finite_lti(name, W)
     if not ct.isctime(W, strict=False):
         raise DimensionError(f"mixsyn: {name} must be continuous time, got dt = {W.dt!r}")
     _proper(name, W)
@@ -50,11 +54,10 @@ def _weight(name: str, W, size: int) -> ct.StateSpace | None:
     if W.ninputs != size:
         raise DimensionError(f"mixsyn: {name} must have {size} input(s) to match the plant, "
                              f"got {W.ninputs}")
-    poles = np.linalg.eigvals(W.A) if W.nstates else np.zeros(0)
-    bad = poles[poles.real >= -1e-12 * max(1.0, np.abs(poles).max(initial=0.0))]
-    if bad.size:
+    verdict = pole_stability(np.asarray(W.A, dtype=float))
+    if not verdict.stable:
         raise AssumptionError(
-            f"mixsyn: weight {name} has pole(s) at {', '.join(f'{p:.4g}' for p in bad)} on the "
+            f"mixsyn: weight {name} is not stable ({verdict.describe()}): a pole on the "
             "imaginary axis or in the right half-plane; no controller can stabilise a weight "
             "outside the loop (A1 fails). Remedy: move the pole to -eps, e.g. "
             "performance_weight(M, wB, A=1e-4) instead of an integrator.", assumption="A1")
@@ -87,7 +90,8 @@ def augw(G, W1=None, W2=None, W3=None) -> ct.StateSpace:
     Raises
     ------
     DimensionError
-        No weight, wrong sizes or an improper weight (the message suggests a fix).
+        No weight, wrong sizes, an improper weight, or NaN/inf coefficients in ``G`` or a weight
+        (checked before any conversion; the message suggests a fix).
     AssumptionError
         A weight with a pole on the imaginary axis or in the right half-plane (A1).
 
@@ -103,6 +107,7 @@ def augw(G, W1=None, W2=None, W3=None) -> ct.StateSpace:
                              "W3 (on T)")
     if not isinstance(G, ct.TransferFunction | ct.StateSpace):
         raise DimensionError(f"augw: G must be an LTI system, got {type(G).__name__}")
+    finite_lti("G", G)  # before ct.ss: tf -> ss of NaN data does not return (SLICOT TD04AD)
     G = ct.ss(G)
     ny, nu = G.noutputs, G.ninputs
     Ag, Bg, Cg, Dg = (np.asarray(x, float) for x in (G.A, G.B, G.C, G.D))

@@ -12,7 +12,8 @@ controller at the final γ is SLICOT SB10FD's (Glover–Doyle central controller
 shifting for ``D11``/``D22``; SB10AD ``job = 4`` as a fallback): one call, instead of
 ``control.hinfsyn``'s SB10AD search from γ = 1e100. It is then verified independently:
 closed-loop poles (internal stability) and ``‖F_l(P, K)‖∞ <= γ`` by SLICOT AB13DD; both are
-recorded in :class:`HinfResult`.
+recorded in :class:`HinfResult`. Stability is decided by :func:`robustctl.stability.pole_stability`
+(rounding bands), the verdict :func:`robustctl.norms.hinf_norm` applies too.
 
 All the small dense kernels run with BLAS limited to one thread
 (:func:`robustctl._threads.single_blas_thread`): with OpenBLAS's default two threads, these
@@ -32,9 +33,11 @@ import numpy as np
 
 from .._backends import require
 from .._threads import single_blas_thread
+from .._validate import finite_lti
 from ..errors import AssumptionError, DimensionError, InfeasibleError, SolverError
 from ..lft import lft_lower
 from ..norms import hinf_norm
+from ..stability import pole_stability
 from .assumptions import HinfAssumptions, Partition, check_assumptions, partition, raise_for
 from .gamma_test import NormalizedPlant, gamma_feasible, normalize
 
@@ -73,7 +76,9 @@ class HinfResult:
     peak_frequency : float
         Frequency [rad/s] of that peak.
     stable : bool
-        Closed loop internally stable (all poles in the open left half-plane).
+        Closed loop internally stable: every pole in the open left half-plane beyond its
+        rounding band (:func:`robustctl.stability.stability`); a controller is only accepted
+        with such a loop.
     max_pole_real : float
         Largest real part of the closed-loop poles.
     gamma_lower : float
@@ -163,10 +168,9 @@ def _slicot_controller(P: ct.StateSpace, part: Partition, gamma: float,
             continue
         if not np.all(np.isfinite(cl.A)):
             continue
-        poles = np.linalg.eigvals(cl.A) if cl.nstates else np.zeros(0)
-        worst = float(np.max(poles.real)) if poles.size else -math.inf
-        if worst < 0.0:
-            return _Controller(Ak, Bk, Ck, Dk, rcond, cl, worst)
+        verdict = pole_stability(np.asarray(cl.A, dtype=float))
+        if verdict.stable:  # beyond rounding: the same verdict as hinf_norm's below
+            return _Controller(Ak, Bk, Ck, Dk, rcond, cl, verdict.abscissa)
     return None
 
 
@@ -271,17 +275,13 @@ class _Search:
 
 
 def _as_plant(P) -> ct.StateSpace:
-    if isinstance(P, ct.TransferFunction):
-        P = ct.tf2ss(P)
-    if not isinstance(P, ct.StateSpace):
+    if not isinstance(P, ct.StateSpace | ct.TransferFunction):
         raise DimensionError(f"hinfsyn: P must be a control.StateSpace, got {type(P).__name__}")
+    finite_lti("P", P)  # before tf2ss: a tf with NaN coefficients hangs SLICOT TD04AD
     if not ct.isctime(P, strict=False):
         raise DimensionError(f"hinfsyn: P must be continuous time, got dt = {P.dt!r}; "
                              "convert with control.d2c or design in continuous time")
-    for name in "ABCD":
-        if not np.all(np.isfinite(getattr(P, name))):
-            raise DimensionError(f"hinfsyn: P.{name} has non-finite entries")
-    return P
+    return ct.tf2ss(P) if isinstance(P, ct.TransferFunction) else P
 
 
 def _check_counts(P: ct.StateSpace, nmeas, ncon) -> None:
@@ -460,7 +460,7 @@ def hinfsyn(P, nmeas: int, ncon: int, *, gamma_range: tuple[float, float] | None
         ``gamma_range`` contains no achievable γ (``.best`` is the best γ found), or no
         stabilising controller exists.
     DimensionError
-        Bad arguments.
+        Bad arguments, or NaN/inf coefficients in ``P`` (checked before any SLICOT call).
     SolverError
         SLICOT fails, or the verification contradicts it.
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,7 +29,8 @@ class SolveInfo:
 
 
 def cvx(solver: str):
-    """The cvxpy module and the checked solver name (``BackendMissing`` when absent)."""
+    """The cvxpy module and the checked solver name (:func:`robustctl._backends.cvxpy_solver`:
+    ``InvalidOptionError`` for a name cvxpy does not know, ``BackendMissing`` when absent)."""
     name = cvxpy_solver(solver)
     return require("cvxpy", "LPV LMIs"), name
 
@@ -89,7 +91,13 @@ def solve(problem, solver: str, what: str) -> SolveInfo:
     t0 = time.perf_counter()
     for k, opts in enumerate(_SETTINGS.get(solver, ({},))):
         try:
-            problem.solve(solver=solver, **opts)
+            with warnings.catch_warnings():
+                # cvxpy warns "Solution may be inaccurate" for an *_inaccurate status; the status
+                # is checked below (accepted or raised as SolverError), so the warning would only
+                # repeat it to the user's terminal.
+                warnings.filterwarnings("ignore", message="Solution may be inaccurate",
+                                        category=UserWarning)
+                problem.solve(solver=solver, **opts)
             break
         except cp.error.SolverError as exc:
             if k + 1 == len(_SETTINGS.get(solver, ({},))):

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import DimensionError, InfeasibleError, SolverError
+from ..stability import pole_stability
 from ._lmi import check_polytope, common_scaling, cvx, solve, sym
 from .polytope import PolytopicSystem
 
@@ -30,13 +31,12 @@ def _check_vertices_stable(psys: PolytopicSystem) -> None:
     for i, v in enumerate(psys.vertices):
         if v.nstates == 0:
             continue
-        eig = np.linalg.eigvals(v.A)
-        k = int(np.argmax(eig.real))
-        if eig[k].real >= 0:
+        verdict = pole_stability(v.A)
+        if not verdict.stable:
             raise InfeasibleError(
-                f"vertex {i} (p = {psys.params[i].tolist()}) is not stable (eigenvalue "
-                f"{eig[k]:.6g}), so no quadratic H-infinity performance exists; stabilise the "
-                "system first (close a loop) or check the vertex models",
+                f"vertex {i} (p = {psys.params[i].tolist()}) is not stable "
+                f"({verdict.describe()}), so no quadratic H-infinity performance exists; "
+                "stabilise the system first (close a loop) or check the vertex models",
                 status=f"vertex {i} unstable",
             )
 
@@ -82,7 +82,9 @@ def quadratic_hinf(psys: PolytopicSystem, *, solver: str = "CLARABEL") -> tuple[
     InfeasibleError
         A vertex is unstable (named), or the vertices share no quadratic Lyapunov function.
     BackendMissing
-        cvxpy or the solver is not installed.
+        cvxpy or the solver is not installed (the message gives the ``pip`` command).
+    InvalidOptionError
+        ``solver`` is not a cvxpy solver name (the message lists the installed solvers).
 
     Examples
     --------

@@ -16,6 +16,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..errors import DimensionError, SolverError
+from ..stability import pole_stability
 from .polytope import PolytopicSystem
 from .result import LPVResult
 
@@ -213,10 +214,12 @@ def frozen_step_responses(
     loop = _loop(psys, result, control_inputs, measured_outputs)
     t = np.asarray(t, dtype=float)
     pts = np.atleast_2d(np.asarray(params, dtype=float))
-    ys, us, absc = [], [], []
+    ys, us, absc, stable = [], [], [], []
     for p in pts:
         Acl, Bcl, Ccl, Dcl = _closed_loop(psys, result, loop, p)
-        absc.append(float(np.max(np.linalg.eigvals(Acl).real)))
+        verdict = pole_stability(Acl)
+        absc.append(verdict.abscissa)
+        stable.append(verdict.stable)
         ny = loop.y.size
         sys = ct.ss(Acl, Bcl[:, :1], Ccl[: ny + loop.u.size], Dcl[: ny + loop.u.size, :1])
         resp = ct.step_response(sys, T=t)
@@ -229,7 +232,7 @@ def frozen_step_responses(
         "params": pts,
         "y": np.array(ys),
         "u": np.array(us),
-        "stable": absc < 0,
+        "stable": np.array(stable, dtype=bool),
         "abscissa": absc,
     }
 

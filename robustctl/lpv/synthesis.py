@@ -455,7 +455,9 @@ def lpv_hinfsyn(
     SolverError
         The SDP solver fails, or its solution fails the a-posteriori certificate check.
     BackendMissing
-        cvxpy or the solver is not installed.
+        cvxpy or the solver is not installed (the message gives the ``pip`` command).
+    InvalidOptionError
+        ``solver`` is not a cvxpy solver name (the message lists the installed solvers).
 
     Examples
     --------

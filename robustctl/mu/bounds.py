@@ -8,6 +8,7 @@ from typing import Literal
 import numpy as np
 
 from .._threads import single_blas_thread
+from .._validate import choice
 from ..blocks import BlockStructure
 from ..errors import DimensionError, UncertaintyError
 from . import lower as _lower
@@ -193,6 +194,8 @@ def mu_bounds(
         M's shape does not match the block sizes (the message names the block), or NaN/inf entries.
     UncertaintyError
         An empty or invalid block structure.
+    InvalidOptionError
+        ``method`` is not one of the choices above.
 
     Examples
     --------
@@ -203,8 +206,7 @@ def mu_bounds(
     >>> np.round(np.diag(r.delta).real, 6)
     array([ 0.333333, -0.333333])
     """
-    if method not in ("fast", "lmi"):
-        raise ValueError(f"method must be 'fast' or 'lmi', got {method!r}")
+    choice("method", method, ("fast", "lmi"))
     blocks = as_structure(blocks)
     M = check_matrices(M, blocks)
     if M.ndim != 2:

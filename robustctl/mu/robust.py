@@ -16,12 +16,21 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
+from .._validate import finite_lti, frequencies
 from ..blocks import BlockStructure
 from ..errors import AssumptionError, DimensionError
+from ..stability import stability
 from .bounds import as_structure
 from .sweep import MuResult, mussv
 
-__all__ = ["RobustAnalysis", "WorstCase", "robust_analysis", "split_channels"]
+__all__ = [
+    "RobustAnalysis",
+    "WorstCase",
+    "check_stable",
+    "closed_loop",
+    "robust_analysis",
+    "split_channels",
+]
 
 
 @dataclass(frozen=True)
@@ -117,18 +126,33 @@ def _sub(N, rows: slice, cols: slice) -> control.StateSpace:
     return control.ss(N.A, N.B[:, cols], N.C[rows, :], N.D[rows, cols], N.dt)
 
 
-def _check_stable(N) -> None:
-    poles = np.linalg.eigvals(np.asarray(N.A)) if N.nstates else np.array([])
-    if poles.size == 0:
-        return
-    unstable = poles.real >= 0 if not N.dt else np.abs(poles) >= 1
-    if np.any(unstable):
-        worst = poles[np.argmax(poles.real if not N.dt else np.abs(poles))]
-        raise AssumptionError(
-            f"N = F_l(P, K) is not internally stable (pole {worst:.4g}): μ-analysis of RS/NP/RP "
-            "presumes a nominally stable closed loop; stabilise it first",
-            assumption="nominal stability",
+def closed_loop(N) -> control.StateSpace:
+    """``N`` as a StateSpace after the type and finiteness checks (before any conversion)."""
+    if not isinstance(N, control.StateSpace | control.TransferFunction):
+        raise DimensionError(
+            f"N must be a control.StateSpace or TransferFunction (the closed loop F_l(P, K)), "
+            f"got {type(N).__name__}"
         )
+    finite_lti("N", N)  # before control.ss: tf -> ss of NaN data does not return (TD04AD)
+    return control.ss(N)
+
+
+def check_stable(N: control.StateSpace) -> None:
+    """AssumptionError unless N's poles are all stable beyond rounding (robustctl.stability)."""
+    verdict = stability(N)
+    if verdict.stable:
+        return
+    remedy = (
+        "a pole on the stability boundary is usually an integrator in a weight or an "
+        "unstabilised plant mode: shift it to -eps in the design model, or close the loop on it"
+        if verdict.n_unstable == 0
+        else "stabilise the loop first (check the controller and the sign convention of F_l)"
+    )
+    raise AssumptionError(
+        f"N = F_l(P, K) is not internally stable ({verdict.describe()}): μ-analysis of "
+        f"RS/NP/RP presumes a nominally stable closed loop; {remedy}",
+        assumption="nominal stability",
+    )
 
 
 def _worst(res: MuResult, blocks: BlockStructure, elements: dict | None, perf: bool) -> WorstCase:
@@ -188,7 +212,8 @@ def robust_analysis(
     perf_shape : (rows, cols)
         The performance block Δp: ``rows = dim w``, ``cols = dim z``.
     omega : array_like, optional
-        Frequency grid [rad/s] (default: 200 log-spaced points around N's poles).
+        Frequency grid [rad/s]: a non-empty 1-D array of finite values ``>= 0`` (default: 200
+        log-spaced points around N's poles).
     uncertain : UncertainSystem, optional
         Where the blocks come from: its elements turn the worst case into physical values.
     refine, seed, verbose :
@@ -201,9 +226,11 @@ def robust_analysis(
     Raises
     ------
     DimensionError
-        N's channels do not match ``blocks`` and ``perf_shape``.
+        N's channels do not match ``blocks`` and ``perf_shape``; N has NaN/inf coefficients;
+        ``omega`` is empty, not 1-D, or has a negative, NaN or infinite frequency.
     AssumptionError
-        N is not stable.
+        N is not stable: an unstable pole, or a marginal one (on the stability boundary to
+        working precision, :func:`robustctl.stability.stability`).
 
     Examples
     --------
@@ -217,10 +244,11 @@ def robust_analysis(
     (0.7, 0.7)
     """
     bs = as_structure(blocks)
-    N = control.ss(N)
+    N = closed_loop(N)
+    omega = None if omega is None else frequencies("omega", omega)
     n_y, n_u = split_channels(N, bs, perf_shape)
     rows, cols = _perf(perf_shape)
-    _check_stable(N)
+    check_stable(N)
     perf_block = BlockStructure([("full", rows, cols)])
     kw = {"refine": refine, "seed": seed, "verbose": verbose}
     rs = mussv(_sub(N, slice(0, n_y), slice(0, n_u)), bs, omega, **kw)

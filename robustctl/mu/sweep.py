@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._threads import single_blas_thread
+from .._validate import finite_lti, frequencies
 from ..errors import DimensionError
 from . import lower as _lower
 from . import upper as _upper
@@ -98,6 +99,8 @@ def _data(sys_or_frd, omega):
     """(omega, M stack, evaluator or None) from a system, FRD or an array stack."""
     import control
 
+    if omega is not None:
+        omega = frequencies("omega", omega)
     if isinstance(sys_or_frd, control.FrequencyResponseData):
         w = np.asarray(sys_or_frd.omega, dtype=float)
         data = getattr(sys_or_frd, "frdata", None)
@@ -112,6 +115,7 @@ def _data(sys_or_frd, omega):
             w, resp = omega, resp[idx]
         return w, resp, None
     if isinstance(sys_or_frd, control.LTI):
+        finite_lti("sys_or_frd", sys_or_frd)  # before control.ss (TD04AD hangs on NaN data)
         w = (
             _default_grid(control.ss(sys_or_frd))
             if omega is None
@@ -212,7 +216,8 @@ def mussv(
         or a stack of matrices (then ``omega`` is required).
     blocks : BlockStructure or list of block tuples
     omega : array_like, optional
-        Frequencies [rad/s]. Default: the FRD's grid, or 200 log-spaced points around the poles.
+        Frequencies [rad/s]: a non-empty 1-D array of finite values ``>= 0``. Default: the FRD's
+        grid, or 200 log-spaced points around the poles.
     refine : bool
         Refine the peak between grid points (systems only) and run the local ascent there.
     restarts, seed : int
@@ -225,6 +230,12 @@ def mussv(
     Returns
     -------
     MuResult
+
+    Raises
+    ------
+    DimensionError
+        The response does not match ``blocks``, has NaN/inf entries (a system: coefficients),
+        or ``omega`` is empty, not 1-D, or has a negative, NaN or infinite frequency.
 
     Examples
     --------

@@ -11,6 +11,7 @@ problem is compiled once with β² as a cvxpy parameter and re-solved at each le
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -123,7 +124,12 @@ def _solve(cp, prob, name: str, level: float) -> None:
         attempts.append(("SCS", {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iters": 200000}))
     for solver, opts in attempts:
         try:
-            prob.solve(solver=solver, **opts)
+            with warnings.catch_warnings():
+                # an *_inaccurate finish is acceptable here (see above); cvxpy's warning about it
+                # would only reach the user's terminal
+                warnings.filterwarnings("ignore", message="Solution may be inaccurate",
+                                        category=UserWarning)
+                prob.solve(solver=solver, **opts)
             return
         except cp.error.SolverError as exc:
             errors.append(f"{solver} {opts or 'defaults'}: {exc}")

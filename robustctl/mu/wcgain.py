@@ -16,16 +16,16 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass
 
-import control
 import numpy as np
 
 from .._threads import single_blas_thread
+from .._validate import frequencies
 from ..blocks import BlockStructure
 from . import lower as _lower
 from . import upper as _upper
 from ._layout import layout_of
 from .bounds import as_structure
-from .robust import _check_stable, _perf, _sub, split_channels
+from .robust import _perf, _sub, check_stable, closed_loop, split_channels
 from .sweep import _data, mussv
 
 __all__ = ["WorstCaseGainCurve", "worst_case_gain_curve"]
@@ -125,7 +125,7 @@ def worst_case_gain_curve(
     perf_shape : (rows, cols)
         The performance block (dim w, dim z).
     omega : array_like, optional
-        Frequency grid [rad/s].
+        Frequency grid [rad/s]: a non-empty 1-D array of finite values ``>= 0``.
     levels : array_like, optional
         Uncertainty levels (fractions of the modelled uncertainty). Default: ``n_levels`` points
         from 0 to 0.97 × the RS limit.
@@ -140,6 +140,14 @@ def worst_case_gain_curve(
     -------
     WorstCaseGainCurve
 
+    Raises
+    ------
+    DimensionError
+        Channel counts that do not match ``blocks`` and ``perf_shape``, NaN/inf coefficients in
+        N, or a bad ``omega`` (see :func:`robust_analysis`).
+    AssumptionError
+        N is not stable (unstable or marginal).
+
     Examples
     --------
     >>> import control
@@ -153,10 +161,11 @@ def worst_case_gain_curve(
     [0.2, 0.4]
     """
     bs = as_structure(blocks)
-    N = control.ss(N)
+    N = closed_loop(N)
+    omega = None if omega is None else frequencies("omega", omega)
     n_y, n_u = split_channels(N, bs, perf_shape)
     rows, cols = _perf(perf_shape)
-    _check_stable(N)
+    check_stable(N)
     rs = mussv(_sub(N, slice(0, n_y), slice(0, n_u)), bs, omega, refine=True, seed=seed)
     w = rs.omega
     rs_limit = np.inf if rs.peak_upper == 0 else 1.0 / rs.peak_upper

@@ -42,7 +42,8 @@ class Reduction:
         (balanced truncation), or ``σ_{k+1} + Σ σ_i(F(−s)) <= Σ_{i>k} σ_i`` (Hankel-norm
         approximation, ``F`` the antistable part of Glover's all-pass dilation).
     error_hinf : float
-        Measured ``‖G − G_r‖∞`` (``robustctl.norms.hinf_norm``); ``nan`` when not measured.
+        Measured ``‖G − G_r‖∞`` (``robustctl.norms.linf_norm`` on the stable parts, whose
+        difference equals ``G − G_r``); ``nan`` when not measured.
     method : {"balanced_truncation", "hankel_norm"}
         The reduction method.
     n_unstable : int

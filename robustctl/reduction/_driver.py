@@ -16,7 +16,7 @@ import numpy as np
 
 from .._threads import single_blas_thread
 from ..errors import DimensionError
-from ..norms import hinf_norm
+from ..norms import linf_norm
 from ._common import Method, Realization, Reduction, as_continuous, check_order, parallel
 from ._split import additive_split, offset_test
 from .gramians import stable_hsv
@@ -83,7 +83,11 @@ def reduce(
 
 def _measure(stable: Realization, reduced: Realization) -> tuple[float, float]:
     err = parallel(stable, reduced, sign=-1.0)
-    hinf = hinf_norm(err.to_ss()).value
+    # Both parts are stable by the split's own test, so the peak gain is the H∞ norm; the full
+    # G − G_r would carry the kept unstable modes uncancelled (hinf_norm: inf, linf_norm: a
+    # difference of equal unstable terms), and hinf_norm's rounding band could call an
+    # ill-conditioned kept-stable mode marginal.
+    hinf = linf_norm(err.to_ss()).value
     hsv = stable_hsv(err)
     return float(hinf), float(hsv[0]) if hsv.size else 0.0
 

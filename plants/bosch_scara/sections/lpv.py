@@ -132,7 +132,11 @@ def _full_box_attempt(quick: bool, verbose: bool) -> str:
 
 
 def _lti_design(plant_red: PolytopicSystem, verbose: bool) -> dict:
-    """H∞ at the box centre; its frozen norms at the vertices of both boxes; quadratic check."""
+    """H∞ at the box centre; its frozen norms at the vertices of both boxes; quadratic check.
+
+    A frozen norm is ``inf`` at a vertex the centre controller does not stabilise (hinf_norm's
+    answer for an unstable loop); at the thesis's boxes every vertex loop is stable.
+    """
     full = lpv_joint_model(1)
     hres = hinfsyn(generalized_plant(_joint(full.centre)), 1, 1)
     K = hres.K
@@ -159,8 +163,9 @@ def _lpv_checks(res, gen_red: PolytopicSystem, n_interior: int) -> dict:
     norms, stable = [], True
     for p in pts:
         cl = res.closed_loop_at(p)
-        stable &= bool(np.all(np.linalg.eigvals(cl.A).real < 0))
-        norms.append(hinf_norm(cl).value)
+        norm = hinf_norm(cl)  # inf, with stable=False, at a point the controller does not hold
+        stable &= norm.stable
+        norms.append(norm.value)
     gq = quadratic_hinf(res.closed_loop_polytope())[0]
     return {"frozen_vertex": norms[: gen_red.nvertices], "frozen_max": max(norms),
             "frozen_points": len(pts), "frozen_stable": stable, "quadratic_a_posteriori": gq}

@@ -30,6 +30,7 @@ from robustctl.metrics import LoopMetrics, StepMetrics, loop_metrics, step_metri
 from robustctl.mu import RobustAnalysis, mussv, robust_analysis
 from robustctl.plotting import dk_history, family_bode, mu_plot, step_family, weight_vs_sensitivity
 from robustctl.report.section import Comparison, SectionResult
+from robustctl.stability import stability
 
 __all__ = ["THESIS", "MuDesign", "mu_controller", "perturbed_family", "run"]
 
@@ -174,7 +175,7 @@ def perturbed_family(K: ct.StateSpace, problem: RobustProblem, points: int, t: n
             {
                 "values": values,
                 "loops": loops,
-                "stable": bool(np.all(np.real(loops.T.poles()) < 0)),
+                "stable": stability(loops.T).stable,  # the whole loop's states
                 "ref": step_metrics(loops.T, t=t),
             }
         )

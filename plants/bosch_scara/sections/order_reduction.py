@@ -29,6 +29,7 @@ from robustctl.reduction import (
     hankel_singular_values,
 )
 from robustctl.report.section import Comparison, SectionResult, section_logger
+from robustctl.stability import pole_stability
 
 __all__ = ["Candidate", "run", "scan_orders"]
 
@@ -95,9 +96,9 @@ class Candidate:
 
 
 def closed_loop_stable(P: ct.StateSpace, K: ct.StateSpace) -> bool:
-    """Internal stability of ``F_l(P, K)`` (all closed-loop poles in the open left half-plane)."""
-    N = lft_lower(P, K)
-    return bool(N.nstates == 0 or np.all(np.linalg.eigvals(N.A).real < 0))
+    """Internal stability of ``F_l(P, K)``: every closed-loop pole left of the axis by more than
+    its rounding band (:mod:`robustctl.stability`); a marginal loop is not accepted."""
+    return pole_stability(lft_lower(P, K).A).stable
 
 
 def rp_peak(problem, K: ct.StateSpace, omega: np.ndarray) -> float:

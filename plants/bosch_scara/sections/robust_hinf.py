@@ -25,6 +25,7 @@ from robustctl.metrics import loop_metrics, step_metrics
 from robustctl.norms import hinf_norm
 from robustctl.plotting import family_bode, sigma, step_family, weight_vs_sensitivity
 from robustctl.report.section import Comparison, SectionResult, section_logger
+from robustctl.stability import stability
 
 __all__ = ["THESIS", "run"]
 
@@ -52,7 +53,7 @@ def _family(design: Design, points: int, t: np.ndarray) -> list[dict]:
     members = []
     for values, G in prob.uncertain.grid(points):
         loops = closed_loops(G, design.K)
-        stable = bool(np.all(np.real(loops.T.poles()) < 0))
+        stable = stability(loops.T).stable  # the whole loop's states
         loop = loop_metrics(G[0, 0], design.K)
         ref = step_metrics(loops.T, t=t)
         dist = step_metrics(loops.SGd, t=t)
