@@ -10,7 +10,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MPLBACKEND ?= Agg
 
-.PHONY: test report lint bench clean venv
+.PHONY: test report lint bench portability clean venv
 
 venv: $(STAMP)
 
@@ -25,6 +25,11 @@ test: $(STAMP)
 
 report: $(STAMP)
 	$(BIN)/robustctl report bosch-scara --out reports/out/bosch-scara --force
+
+# The suite and the quick-report regression under every OpenBLAS kernel this CPU runs, 1 and 2
+# BLAS threads and two hash seeds (tests/portability.py); prints the table of results.
+portability: $(STAMP)
+	$(BIN)/python tests/portability.py --out reports/out/portability
 
 lint: $(STAMP)
 	$(BIN)/python -m ruff check robustctl plants tests bench reports

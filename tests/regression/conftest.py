@@ -8,6 +8,7 @@ re-render it without recomputing the sections.
 from __future__ import annotations
 
 import json
+import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,7 +31,9 @@ class QuickReport:
 
 @pytest.fixture(scope="session")
 def quick_report(tmp_path_factory) -> QuickReport:
-    out = tmp_path_factory.mktemp("quick-report") / "bosch-scara"
+    # `make portability` keeps each configuration's report (ROBUSTCTL_QUICK_REPORT_DIR)
+    keep = os.environ.get("ROBUSTCTL_QUICK_REPORT_DIR")
+    out = (Path(keep) if keep else tmp_path_factory.mktemp("quick-report")) / "bosch-scara"
     cache: dict[str, SectionResult] = {}
     original = Report.run_section
 
@@ -41,7 +44,7 @@ def quick_report(tmp_path_factory) -> QuickReport:
     start = time.perf_counter()
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(Report, "run_section", recording)
-        code = cli.main(["report", "bosch-scara", "--quick", "--out", str(out)])
+        code = cli.main(["report", "bosch-scara", "--quick", "--force", "--out", str(out)])
     assert code == 0, "robustctl report bosch-scara --quick failed (see the captured stderr)"
     results = json.loads((out / "results.json").read_text(encoding="utf-8"))
     return QuickReport(out, results, cache, time.perf_counter() - start)

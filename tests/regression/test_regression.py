@@ -7,7 +7,18 @@ import json
 import math
 from pathlib import Path
 
-from regression_compare import TOLERANCES, compare, reference_view, tolerance_for
+from regression_compare import (
+    CRITERIA,
+    DEPENDS,
+    MARGIN,
+    TOLERANCES,
+    check_criteria,
+    compare,
+    reference_view,
+    spread_of,
+    tolerance_for,
+    tolerance_of,
+)
 
 from plants.bosch_scara.report import REPORT
 from robustctl.report._common import comparison_record, to_jsonable
@@ -28,10 +39,65 @@ def test_reference_covers_exactly_the_report_sections():
 
 
 def test_quick_report_numbers_match_the_reference(quick_report):
-    problems = compare(reference_view(quick_report.results), _reference()["sections"])
+    ref = _reference()
+    problems = compare(reference_view(quick_report.results), ref["sections"],
+                       spread=ref["conditioning"])
     assert not problems, "numbers moved (if deliberate, regenerate the reference):\n" + "\n".join(
         problems
     )
+
+
+def test_quick_report_discrete_outcomes_meet_their_rules(quick_report):
+    problems = check_criteria(reference_view(quick_report.results))
+    assert not problems, "\n".join(problems)
+
+
+def test_reference_meets_the_rules_and_carries_its_conditioning():
+    ref = _reference()
+    assert check_criteria(ref["sections"]) == []
+    assert len(ref["conditioning_runs"]) >= 5, "measure the spread over the portability matrix"
+    # the spread was measured on these very quantities
+    assert set(ref["conditioning"]) <= set(spread_of([ref["sections"]]))
+
+
+def test_criteria_constants_are_the_sections_own():
+    import regression_compare as rcmp
+
+    from plants.bosch_scara.sections import lpv, order_reduction
+
+    assert rcmp.RP_TOLERANCE == order_reduction.RP_TOLERANCE
+    assert rcmp.BOX_SCALES == lpv.SCALES and rcmp.GAMMA_GROWTH == lpv.GAMMA_GROWTH
+
+
+def test_criteria_catch_a_wrong_choice_on_a_copy():
+    ref = copy.deepcopy(_reference()["sections"])
+    red = ref["order_reduction"]["numbers"]
+    red["chosen_order"] += 1  # no longer the passing candidate's order
+    bad = check_criteria(ref)
+    assert len(bad) == 1 and bad[0].startswith("order_reduction:"), bad
+    red["chosen_order"] -= 1
+    red["candidates"][-1]["rp_peak_upper"] = 10.0  # the last candidate no longer passes
+    assert any("not the first candidate" in p for p in check_criteria(ref))
+    red["candidates"][-1]["rp_peak_upper"] = red["full"]["rp"]["peak_upper"]
+    it = ref["mu_synthesis"]["numbers"]["iterations"][-1]
+    it["controller_order"] += 2
+    assert any("controller order" in p for p in check_criteria(ref))
+    it["controller_order"] -= 2
+    ref["lpv"]["numbers"]["reduced_box_scale"] = 0.25
+    assert any("rule picks" in p for p in check_criteria(ref))
+
+
+def test_a_different_choice_skips_only_its_dependents():
+    ref = _reference()["sections"]
+    ours = copy.deepcopy(ref)
+    ours["order_reduction"]["numbers"]["chosen_order"] = 4
+    ours["order_reduction"]["numbers"]["reduced"]["rp"]["peak_upper"] *= 2  # follows the choice
+    assert compare(ours, ref) == []
+    ours["order_reduction"]["numbers"]["full"]["rp"]["peak_upper"] *= 2  # does not
+    (line,) = compare(ours, ref)
+    assert line.startswith("order_reduction.numbers.full.rp.peak_upper: "), line
+    assert all(choice and deps for choice, deps in DEPENDS)
+    assert all(c.why and c.governs for c in CRITERIA)
 
 
 def test_comparator_catches_a_changed_number_on_a_copy(quick_report):
@@ -39,18 +105,20 @@ def test_comparator_catches_a_changed_number_on_a_copy(quick_report):
     # and with it moved to within half the tolerance must pass (the rule is applied, not ignored).
     view = reference_view(quick_report.results)
     path, value, _, key = _first_float(view)
-    rule = tolerance_for(path)
-    assert math.isfinite(rule.rtol)
-    step = rule.atol + rule.rtol * abs(value)
+    spread = _reference()["conditioning"]
+    assert math.isfinite(tolerance_for(path).rtol)
+    step = tolerance_of(path, value, spread)
     moved = copy.deepcopy(view)
     _, _, holder_copy, _ = _first_float(moved)
     holder_copy[key] = value + 2.0 * step
-    assert compare(moved, view) == [
-        f"{path}: {value + 2.0 * step!r} differs from reference {value!r} by more than "
-        f"rtol={rule.rtol:g}, atol={rule.atol:g} ({rule.pattern})"
-    ]
+    (line,) = compare(moved, view, spread=spread)
+    assert line.startswith(f"{path}: {value + 2.0 * step!r} differs from reference {value!r}")
     holder_copy[key] = value + 0.5 * step
-    assert compare(moved, view) == []
+    assert compare(moved, view, spread=spread) == []
+    # a measured spread widens the tolerance to MARGIN times the spread, never narrows it
+    assert tolerance_of(path, value, {path: step}) == MARGIN * step
+    rule = tolerance_for(path)
+    assert tolerance_of(path, value, {}) == rule.atol + rule.rtol * abs(value)
 
 
 def test_a_changed_weight_fails_the_regression_on_a_copy(quick_report, monkeypatch):
@@ -73,7 +141,9 @@ def test_a_changed_weight_fails_the_regression_on_a_copy(quick_report, monkeypat
     assert all(p.startswith("nominal_mixsyn.") for p in moved), moved
     # and against the committed reference of that section
     section = reference_view(results)["nominal_mixsyn"]
-    assert compare(section, _reference()["sections"]["nominal_mixsyn"], "nominal_mixsyn")
+    ref = _reference()
+    assert compare(section, ref["sections"]["nominal_mixsyn"], "nominal_mixsyn",
+                   spread=ref["conditioning"], skip=())
 
 
 def _first_float(tree, path=""):
