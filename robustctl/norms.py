@@ -107,14 +107,33 @@ def _gains(A, B, C, D, w: np.ndarray) -> np.ndarray:
 
 
 def _checked_peak(A, B, C, D, gpeak: float, fpeak: float) -> tuple[float, float]:
-    """AB13DD's peak checked against the gain on a grid through the poles' frequencies.
+    """AB13DD's peak checked against the gains its frequency and a grid actually attain.
 
-    AB13DD (Bruinsma–Steinbuch) is global in exact arithmetic, but on badly scaled realizations
-    it can stop at a lower local peak: on the error of a Hankel-norm reduction of a 22-state
-    D-K controller it returned 0.0247306 at 4.0 rad/s where the gain is 0.0247413 at 1.78
-    rad/s. Every grid value is an attained gain, so a grid point above AB13DD's value proves
-    it low; the best such point is then refined by a bounded 1-D search in ``log ω``.
+    AB13DD (Bruinsma–Steinbuch) is global in exact arithmetic, but its frequency-response
+    evaluations go through a Hessenberg/Schur form, which on badly conditioned realizations is
+    far less accurate than a direct solve. Measured: on the error of a Hankel-norm reduction of
+    a 22-state D-K controller it returned 0.0247306 at 4.0 rad/s where the gain is 0.0247413 at
+    1.78 rad/s (a missed peak); on the SCARA S/KS closed loop near γ_opt (cond(A) ≈ 1e15) it
+    returned 50.3639 at ω = 0, where the gain is 50.29303 (40-digit evaluation; a direct solve
+    gives 50.2930308), so the H∞ controller's verification failed on some BLAS kernels. Hence:
+
+    1. the gain at AB13DD's frequency is re-evaluated by a direct solve; a reported value more
+       than 1e-6 above it is not attained and is replaced by a local search around it;
+    2. the gain on a grid through the poles' frequencies is evaluated; a grid point above the
+       value proves it low, and the best such point is refined by a bounded search in ``log ω``.
+
+    The result is the largest gain attained by either search (a direct solve at one frequency).
     """
+    if not math.isfinite(fpeak):
+        attained = float(np.linalg.svd(D, compute_uv=False)[0]) if D.size else 0.0
+    else:
+        attained = float(_gains(A, B, C, D, np.array([fpeak]))[0])
+    if gpeak > attained * (1.0 + 1e-6):
+        _log.debug("AB13DD reports %.10g at %.6g rad/s where the gain is %.10g", gpeak, fpeak,
+                   attained)
+        gpeak = attained
+        if 0.0 < fpeak < math.inf:
+            gpeak, fpeak = _refine(A, B, C, D, fpeak / 1.5, fpeak * 1.5, attained, fpeak)
     poles = np.linalg.eigvals(A)
     mags = np.abs(poles[np.abs(poles) > 0])
     lo, hi = (mags.min() / 100.0, mags.max() * 100.0) if mags.size else (1e-3, 1e3)
@@ -126,19 +145,23 @@ def _checked_peak(A, B, C, D, gpeak: float, fpeak: float) -> tuple[float, float]
     k = int(np.argmax(g))
     if not g[k] > gpeak * (1.0 + 1e-9):
         return gpeak, fpeak
-    from scipy.optimize import minimize_scalar
-
     left, right = w[max(k - 1, 0)], w[min(k + 1, w.size - 1)]
     if left <= 0.0:
         left = min(right, lo) * 1e-3
-    res = minimize_scalar(lambda x: -_gains(A, B, C, D, np.array([np.exp(x)]))[0],
-                          bounds=(np.log(left), np.log(right)), method="bounded",
-                          options={"xatol": 1e-10})
-    best, where = (-float(res.fun), float(np.exp(res.x))) if -res.fun > g[k] else (
-        float(g[k]), float(w[k]))
+    best, where = _refine(A, B, C, D, left, right, float(g[k]), float(w[k]))
     _log.debug("AB13DD peak %.10g at %.6g rad/s is below the attained gain %.10g at %.6g rad/s: "
                "using the latter", gpeak, fpeak, best, where)
     return best, where
+
+
+def _refine(A, B, C, D, left: float, right: float, g0: float, w0: float) -> tuple[float, float]:
+    """The largest gain found by a bounded search in ``log ω`` on ``[left, right]`` (or ``g0``)."""
+    from scipy.optimize import minimize_scalar
+
+    res = minimize_scalar(lambda x: -_gains(A, B, C, D, np.array([np.exp(x)]))[0],
+                          bounds=(np.log(left), np.log(right)), method="bounded",
+                          options={"xatol": 1e-10})
+    return (-float(res.fun), float(np.exp(res.x))) if -res.fun > g0 else (g0, w0)
 
 
 def hinf_norm(sys, *, tol: float = 1e-10) -> HinfNorm:

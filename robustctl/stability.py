@@ -3,26 +3,34 @@
 Whether ``Re λ < 0`` holds is not a question floating point can answer for a pole that sits on or
 next to the imaginary axis: an integrator computes as ``±1e-17``, a D-scale pole at ``-1e-6`` next
 to a ``-1e4`` actuator pole is only known to the accuracy of the eigensolver. Deciding such poles
-by the sign bit gives answers that flip with the BLAS kernel. Here every pole gets a *band* of
+by the sign bit gives answers that flip with the BLAS kernel. Here every computed pole ``λ``
+(of ``A_b``, ``A`` after diagonal balancing, with unit left and right eigenvectors ``y``, ``x``)
+is first corrected by its first-order residual term,
+
+    λ_c = λ + c,   c = y*(A_b x − λ x) / (y*x),
+
+which removes the eigensolver's own error to first order, and then gets a *band* of
 uncertainty, the largest of three terms:
 
-    band(λ) = max( rtol·|λ|,   eps·‖A_b‖₂·κ(λ),   10·eps·κ_c(λ) )
+    band(λ) = max( rtol·|λ_c|,   |c|,   10·eps·κ_c(λ) ),   κ_c = |y|ᵀ|A_b||x| / |y*x|
 
-- ``rtol·|λ|``: a damping-ratio floor (``rtol = 1e-9`` by default: a pole with damping below a
+- ``rtol·|λ_c|``: a damping-ratio floor (``rtol = 1e-9`` by default: a pole with damping below a
   billionth is called marginal, whatever its size);
-- ``eps·‖A_b‖₂·κ(λ)``: the first-order effect of the eigensolver's backward error, which is
-  normwise in the diagonally balanced matrix ``A_b`` that LAPACK works on; ``κ(λ) = 1/|y*x|``
-  with unit left and right eigenvectors (capped at ``1/√eps`` for defective eigenvalues);
-- ``10·eps·κ_c(λ)`` with ``κ_c = |y|ᵀ|A||x| / |y*x|``: the first-order effect of an elementwise
-  relative perturbation ``|E| ≤ eps·|A|`` of the data, which is what forming ``A`` (a closed
-  loop ``A + B K C``, a change of state) leaves behind, with a factor 10 of margin. It is
-  invariant under diagonal scaling, so a graded matrix (a ``-1e-4`` mode beside a ``-3e8`` one,
-  as in an H∞ closed loop near γ_opt) keeps the accuracy of its slow poles.
+- ``|c|``: the size of the correction itself; after it the error is of second order, so this is
+  a margin on the first-order reasoning, not an estimate of what is left;
+- ``10·eps·κ_c``: the first-order effect of an elementwise relative perturbation
+  ``|E| ≤ eps·|A|`` of the data (what forming ``A`` as a closed loop ``A + B K C`` or a change
+  of state leaves behind, and the rounding of the residual), with a factor 10 of margin. It is
+  invariant under diagonal scaling, so a graded matrix keeps the accuracy of its slow poles.
 
-A normwise bound with a factor ``10·n`` on the last two terms was tried first: on the SCARA
-S/KS closed loop at γ_opt (``‖A‖ ≈ 3.5e8``) it gave the fixed design pole at ``-1e-4`` a band of
-``9e-4`` where the computed pole moves by ``1e-8`` between γ values, and so refused a correct
-controller. A pole is
+``κ(λ) = 1/|y*x|`` is capped at ``1/√eps``: for a defective eigenvalue first-order theory does
+not hold, and the cap makes ``κ_c`` (and so the band) large.
+
+Measured on the SCARA S/KS closed loop near γ_opt (a fixed design pole at ``-1e-4`` beside a
+controller pole at ``-1.2e5``): LAPACK returns ``-1.0199e-4``, the correction gives
+``-1.0000001e-4`` (40-digit inverse iteration: ``-1e-4``). A normwise band
+``eps·‖A_b‖·κ(λ)`` there is ``4e-3``, forty times the pole's distance to the axis, and refused a
+correct controller on some kernels; the band above is ``2e-6``. A pole is
 
 A system is stable only when every pole is stable; a borderline pole makes it not stable and the
 verdict says ``borderline=True``, so that a caller can state the reason instead of picking a side.
@@ -93,15 +101,19 @@ class StabilityVerdict:
 def _poles_and_bands(A: np.ndarray, rtol: float) -> tuple[np.ndarray, np.ndarray]:
     Ab, _ = scipy.linalg.matrix_balance(A, permute=False)
     w, vl, vr = scipy.linalg.eig(Ab, left=True, right=True)
-    # unit-norm vectors from scipy; |y* x| small means an ill-conditioned eigenvalue
-    yx = np.abs(np.einsum("ij,ij->j", vl.conj(), vr))
+    yx = np.einsum("ij,ij->j", vl.conj(), vr)  # y*x of unit vectors: small when ill-conditioned
     with np.errstate(divide="ignore", invalid="ignore"):
-        kappa = np.minimum(np.where(yx > 0, 1.0 / yx, np.inf), _KAPPA_CAP)
+        kappa = np.minimum(np.where(np.abs(yx) > 0, 1.0 / np.abs(yx), np.inf), _KAPPA_CAP)
+        # first-order correction of each computed eigenvalue from its residual
+        corr = np.einsum("ij,ij->j", vl.conj(), Ab @ vr - vr * w) / yx
         # componentwise condition |y|ᵀ|A_b||x| / |y*x|: the same in A's and A_b's coordinates
         kappa_c = np.einsum("ij,ik,kj->j", np.abs(vl), np.abs(Ab), np.abs(vr)) * kappa
-    solver = _EPS * np.linalg.norm(Ab, 2) * kappa
-    data = _SAFETY * _EPS * np.minimum(kappa_c, _KAPPA_CAP * np.max(np.abs(Ab)))
-    return w, np.maximum(rtol * np.abs(w), np.maximum(solver, data))
+    # no correction where first-order theory fails (defective or near-multiple eigenvalues):
+    # their band is the capped κ_c term, large by construction
+    corr = np.where(np.isfinite(corr) & (np.abs(yx) * _KAPPA_CAP > 1.0), corr, 0.0)
+    wc = w + corr
+    data = _SAFETY * _EPS * kappa_c
+    return wc, np.maximum(rtol * np.abs(wc), np.maximum(np.abs(corr), data))
 
 
 def pole_stability(

@@ -139,4 +139,20 @@ def test_a_low_ab13dd_peak_is_corrected_by_the_attained_gain():
     value, omega = _checked_peak(A, B, C, D, 1.0, math.inf)  # as if AB13DD found only |D| ... 1
     assert value == pytest.approx(true, rel=1e-9)
     assert omega == pytest.approx(wn * np.sqrt(1 - 2 * zeta**2), rel=1e-4)
-    assert _checked_peak(A, B, C, D, true, 2.99) == (true, 2.99)  # a right answer is kept
+    wpk = wn * np.sqrt(1 - 2 * zeta**2)
+    assert _checked_peak(A, B, C, D, true, wpk) == (true, wpk)  # a right answer is kept
+
+
+def test_an_ab13dd_peak_its_own_frequency_does_not_attain_is_replaced():
+    # On the SCARA S/KS closed loop near γ_opt AB13DD reported 50.3639 at ω = 0 where the gain
+    # is 50.29303 (40-digit check); a value above the gain at its own frequency is not kept.
+    from robustctl.norms import _checked_peak
+
+    zeta, wn = 0.05, 3.0
+    sys = ct.ss(ct.tf([wn**2], [1.0, 2 * zeta * wn, wn**2]))
+    A, B, C, D = (np.asarray(x, dtype=float) for x in (sys.A, sys.B, sys.C, sys.D))
+    true = 1 / (2 * zeta * np.sqrt(1 - zeta**2))
+    value, _ = _checked_peak(A, B, C, D, 1.01 * true, wn * np.sqrt(1 - 2 * zeta**2))
+    assert value == pytest.approx(true, rel=1e-9)
+    value, _ = _checked_peak(A, B, C, D, 20.0, 0.0)  # a wrong DC value
+    assert value == pytest.approx(true, rel=1e-9)

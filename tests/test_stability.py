@@ -113,3 +113,27 @@ def test_graded_closed_loop_keeps_its_slow_pole():
         v = pole_stability(np.linalg.solve(D, A @ D))
         assert v.stable and not v.borderline
         assert abs(v.worst_pole + 1e-4) < 1e-12 and v.band < 1e-6  # eps·‖A‖ = 7e-8
+
+
+def test_defective_eigenvalue_is_not_corrected_and_gets_a_wide_band():
+    # A Jordan block at -1e-9 (next to the axis) seen through a change of state: rounding moves
+    # a defective eigenvalue by about √(eps·‖A‖), far more than first-order theory says, so the
+    # verdict must be marginal. (Left triangular, elementwise-relative rounding cannot move its
+    # eigenvalues off the diagonal, and the componentwise band rightly says so.)
+    J = np.array([[-1e-9, 1.0], [0.0, -1e-9]])
+    for seed in range(5):
+        v = pole_stability(_similar(J, np.random.default_rng(seed), 10.0))
+        assert v.borderline and not v.stable
+        assert abs(v.worst_pole.real + 1e-9) < 1e-6  # not thrown off by a huge "correction"
+
+
+def test_first_order_correction_recovers_the_pole_of_a_graded_closed_loop():
+    # Graded and non-normal: eigenvalues -1e-4 and -1.2e5 coupled through 1e6-size entries. The
+    # corrected pole must be within its band of the exact one, and the band must stay far below
+    # the distance to the axis (a normwise band eps·‖A‖·κ is ~1e-3 here).
+    rng = np.random.default_rng(5)
+    T = np.eye(3) + 1e3 * np.triu(rng.standard_normal((3, 3)), 1)
+    A = T @ np.diag([-1e-4, -1.0, -1.2e5]) @ np.linalg.inv(T)
+    v = pole_stability(A)
+    assert v.stable
+    assert abs(v.worst_pole - (-1e-4)) <= v.band < 1e-5

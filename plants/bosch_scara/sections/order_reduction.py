@@ -119,12 +119,13 @@ def scan_orders(
     out = []
     for order in range(max(n_unstable, 1), K.nstates):
         red = hankel_norm_approx(K, order)
-        stable = closed_loop_stable(problem.P, red.reduced)
+        verdict = pole_stability(lft_lower(problem.P, red.reduced).A)
+        stable = verdict.stable
         peak = rp_peak(problem, red.reduced, omega) if stable else float("inf")
         out.append(Candidate(order, red, stable, peak))
         _log(
             verbose,
-            f"order {order}: closed loop {'stable' if stable else 'UNSTABLE'}, "
+            f"order {order}: closed loop {verdict.describe()}; "
             f"RP peak {peak:.5g} (full {rp_full:.5g})",
         )
         if stable and peak <= (1 + RP_TOLERANCE) * rp_full:
