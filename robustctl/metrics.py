@@ -126,6 +126,14 @@ def _crossings(f, w: np.ndarray, values: np.ndarray) -> list[tuple[float, int]]:
     return out
 
 
+def _dc(L: ct.StateSpace) -> complex | None:
+    """``L(0)``, or None when ``L`` has a pole at (or numerically at) the origin."""
+    A = np.asarray(L.A, float)
+    if A.size and not np.linalg.cond(A) < 1e12:
+        return None
+    return complex(_response(L, np.zeros(1))[0, 0, 0])
+
+
 def _margins(L: ct.StateSpace, w: np.ndarray):
     """(gm, pm, wc, w180) of a SISO loop gain."""
     def ev(logw: float) -> complex:
@@ -134,9 +142,16 @@ def _margins(L: ct.StateSpace, w: np.ndarray):
     resp = _response(L, w)[0, 0]
     gain = _crossings(lambda x: abs(ev(x)) - 1.0, w, np.abs(resp) - 1.0)
     phase = _crossings(lambda x: ev(x).imag, w, resp.imag)
-    phase = [(wp, d) for wp, d in phase if ev(math.log(wp)).real < 0]
-    gm = min((1.0 / abs(ev(math.log(wp))) for wp, _ in phase), default=math.inf)
-    w180 = min(phase, key=lambda p: 1.0 / abs(ev(math.log(p[0]))), default=(math.nan, 0))[0]
+    phase = [(wp, 1.0 / abs(ev(math.log(wp)))) for wp, _ in phase
+             if ev(math.log(wp)).real < 0]
+    # L is real at ω = 0 and ω = ∞ too: a negative L(0) (an open-loop unstable plant stabilised
+    # by a gain, 2/(s - 1)) or L(∞) is a crossing of the negative real axis, as in MATLAB's
+    # allmargin; the grid starts above 0 and stops below ∞, so these ends are added here
+    for w_end, value in ((0.0, _dc(L)), (math.inf, complex(np.asarray(L.D)[0, 0]))):
+        if value is not None and value.real < 0 and abs(value.imag) <= 1e-12 * abs(value):
+            phase.append((w_end, 1.0 / abs(value)))
+    gm = min((g for _, g in phase), default=math.inf)
+    w180 = min(phase, key=lambda p: p[1], default=(math.nan, 0.0))[0]
     pms = [(180.0 + math.degrees(np.angle(ev(math.log(wg)))) + 180.0) % 360.0 - 180.0
            for wg, _ in gain]
     pm = min(pms, default=math.inf)

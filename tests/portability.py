@@ -134,12 +134,12 @@ def run(config: Config, out: Path, report_only: bool) -> dict:
             "regression": regression, "wall_s": round(wall, 1), "log": str(log)}
 
 
-def views_of(out: Path, names: list[str]) -> list[dict]:
-    views = []
+def views_of(out: Path, names: list[str]) -> dict[str, dict]:
+    views = {}
     for name in names:
         path = out / name / "bosch-scara" / "results.json"
         if path.exists():
-            views.append(reference_view(json.loads(path.read_text(encoding="utf-8"))))
+            views[name] = reference_view(json.loads(path.read_text(encoding="utf-8")))
     return views
 
 
@@ -165,23 +165,31 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=ROOT / "reports" / "out" / "portability")
     parser.add_argument("--report-only", action="store_true",
                         help="build only the quick report per configuration (no pytest)")
+    parser.add_argument("--summarize", action="store_true",
+                        help="run nothing: the table and spreads of an earlier run in --out")
     args = parser.parse_args(argv)
     configs = matrix()
     print(f"{len(configs)} configurations: " + ", ".join(f"{c.name} [{c.kernel}]"
                                                          for c in configs), flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
-    with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-        rows = list(pool.map(lambda c: run(c, args.out, args.report_only), configs))
+    if args.summarize:
+        rows = json.loads((args.out / "table.json").read_text(encoding="utf-8"))
+    else:
+        with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+            rows = list(pool.map(lambda c: run(c, args.out, args.report_only), configs))
     print("\n| configuration | BLAS kernel (threadpoolctl) | threads | PYTHONHASHSEED | result "
           "| regression | wall [s] |\n|---|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['config']} | {r['kernel']} | {r['threads']} | {r['hashseed']} | "
               f"{r['summary']} | {r['regression']} | {r['wall_s']} |")
     views = views_of(args.out, [c.name for c in configs])
-    spread = spread_of(views) if len(views) > 1 else {}
+    # the first configuration is OpenBLAS's own choice for this CPU, as CI runs it: the
+    # reference is made from it, so spreads are measured against its discrete choices
+    spread = spread_of(list(views.values()), ref=views.get(configs[0].name)) if len(views) > 1 \
+        else {}
     _write(args.out / "spread.json", spread)
     _write(args.out / "table.json", rows)
-    _report_spread(views, spread)
+    _report_spread(list(views.values()), spread)
     print(f"\nspread.json and table.json in {args.out}; logs per configuration beside them")
     return 0 if all(r["exit"] == 0 for r in rows) else 1
 

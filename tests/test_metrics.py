@@ -155,3 +155,16 @@ def test_step_metrics_of_unstable_or_marginal_system_are_nan(den):
 
 def test_step_metrics_of_stable_system_say_stable():
     assert step_metrics(ct.tf([1], [1, 1])).stable
+
+
+def test_gain_margin_at_zero_frequency():
+    # L = 2/(s - 1): stable closed loop (pole at -1), L(0) = -2 lies on the negative real axis,
+    # so the gain may drop by at most 1/2 (MATLAB allmargin: GM 0.5 at 0 rad/s); |L| = 1 at
+    # ω = √3 where the phase is -120°: PM 60°.
+    s = ct.tf("s")
+    m = loop_metrics(1 / (s - 1), ct.tf(2.0, 1.0))
+    assert m.stable
+    assert m.gm == pytest.approx(0.5, rel=1e-12) and m.w180 == 0.0
+    assert m.pm == pytest.approx(60.0, rel=1e-9) and m.wc == pytest.approx(3**0.5, rel=1e-9)
+    # an integrator: no finite L(0), no crossing there
+    assert math.isinf(loop_metrics(1 / (s * (s + 1)), ct.tf(0.5, 1.0)).gm)

@@ -383,10 +383,40 @@ def _floats(tree: Any, path: str = ""):
         yield path, tree
 
 
-def spread_of(views: list[dict]) -> dict[str, float]:
-    """``max − min`` of every finite float over several reference views (paths in all of them)."""
+def comparable_floats(ours: Any, ref: Any, path: str = "", skip: tuple[str, ...] | None = None):
+    """``(path, value)`` of every finite float of ``ours`` that :func:`compare` would compare
+    with ``ref`` (the same skips: criteria, dependents of a different choice, diverged paths)."""
+    if skip is None:
+        skip = skipped_paths(ours, ref) if not path else ()
+    if path and _matches(path, skip):
+        return
+    if isinstance(ref, dict) and isinstance(ours, dict):
+        for key in ref:
+            if key in ours:
+                yield from comparable_floats(ours[key], ref[key], f"{path}.{key}".lstrip("."),
+                                             skip)
+    elif isinstance(ref, list) and isinstance(ours, list):
+        keys = PATH_LISTS.get(path)
+        if keys is None and len(ours) != len(ref):
+            return
+        for i, (a, b) in enumerate(zip(ours, ref, strict=False)):
+            if keys is not None and any(a.get(k) != b.get(k) for k in keys):
+                return
+            yield from comparable_floats(a, b, f"{path}[{i}]", skip)
+    elif isinstance(ours, float) and math.isfinite(ours) and _is_number(ref):
+        yield path, ours
+
+
+def spread_of(views: list[dict], ref: dict | None = None) -> dict[str, float]:
+    """``max − min`` of every finite float over several reference views.
+
+    With ``ref`` (the view the reference is made from), a view contributes a value only where
+    :func:`compare` would compare it with ``ref``: the dependents of a discrete choice are
+    measured among the runs that made the reference's choice, not across different choices.
+    """
     values: dict[str, list[float]] = {}
     for view in views:
-        for path, v in _floats(view):
+        pairs = _floats(view) if ref is None else comparable_floats(view, ref)
+        for path, v in pairs:
             values.setdefault(path, []).append(v)
-    return {p: max(vs) - min(vs) for p, vs in values.items() if len(vs) == len(views)}
+    return {p: max(vs) - min(vs) for p, vs in values.items() if len(vs) > 1}

@@ -7,12 +7,14 @@ import json
 import math
 from pathlib import Path
 
+import pytest
 from regression_compare import (
     CRITERIA,
     DEPENDS,
     MARGIN,
     TOLERANCES,
     check_criteria,
+    comparable_floats,
     compare,
     reference_view,
     spread_of,
@@ -57,7 +59,20 @@ def test_reference_meets_the_rules_and_carries_its_conditioning():
     assert check_criteria(ref["sections"]) == []
     assert len(ref["conditioning_runs"]) >= 5, "measure the spread over the portability matrix"
     # the spread was measured on these very quantities
-    assert set(ref["conditioning"]) <= set(spread_of([ref["sections"]]))
+    paths = {p for p, _ in comparable_floats(ref["sections"], ref["sections"])}
+    assert ref["conditioning"] and set(ref["conditioning"]) <= paths
+
+
+def test_spread_of_a_dependent_is_measured_only_where_the_choice_matches():
+    ref = _reference()["sections"]
+    same, other = copy.deepcopy(ref), copy.deepcopy(ref)
+    lpv = "lpv.numbers.lpv_gamma"
+    same["lpv"]["numbers"]["lpv_gamma"] *= 1.001
+    other["lpv"]["numbers"]["reduced_box_scale"] = 0.25  # another box: its γ is not comparable
+    other["lpv"]["numbers"]["lpv_gamma"] *= 2.0
+    spread = spread_of([ref, same, other], ref=ref)
+    assert spread[lpv] == pytest.approx(0.001 * ref["lpv"]["numbers"]["lpv_gamma"])
+    assert spread_of([ref, other])[lpv] == pytest.approx(ref["lpv"]["numbers"]["lpv_gamma"])
 
 
 def test_criteria_constants_are_the_sections_own():
