@@ -66,6 +66,10 @@ TOLERANCES: tuple[Tolerance, ...] = (
               "is compared"),
     Tolerance("lpv.numbers.lpv_conditioning", math.inf, math.inf,
               "a solver-path description (the backoff and ε reached), not a result"),
+    Tolerance("lpv.numbers.prefilter_centre_gamma_opt", math.inf, math.inf,
+              "not determined: the LMI γ* of the prefiltered centre plant came out 315, 414 and "
+              "490 on three BLAS kernels and failed in Clarabel on a fourth (LMI conditioning, "
+              "the LPV synthesis issue); recorded in the report, not compared"),
     Tolerance("lpv.numbers.gamma_opt_by_box_scale*", math.inf, math.inf,
               "the box search's trace: a scale whose LMI solve fails on one BLAS kernel may "
               "succeed on another; the chosen box is checked by its rule (CRITERIA)"),
@@ -123,6 +127,11 @@ def _is_number(x: Any) -> bool:
 
 def _matches(path: str, patterns) -> bool:
     return any(fnmatch.fnmatchcase(path, p) for p in patterns)
+
+
+def _never(path: str) -> bool:
+    """A quantity that is recorded but never compared (an infinite tolerance rule)."""
+    return math.isinf(tolerance_for(path).rtol)
 
 
 # --- discrete outcomes: the rule that chose them, checked on the new numbers -----------------
@@ -200,6 +209,21 @@ def _jm_dk(n: dict) -> list[str]:
     return out
 
 
+LPV_BACKOFF_LADDER = tuple(5e-4 * 4.0**k for k in range(6))  # robustctl.lpv.synthesis._design
+
+
+def _lpv_backoff(n: dict) -> list[str]:
+    """The backoff ε is a step of lpv_hinfsyn's ladder (5e-4, then ×4 after each failure)."""
+    eps = n["lpv_backoff"]
+    if any(abs(eps - step) <= 1e-12 for step in LPV_BACKOFF_LADDER):
+        return []
+    return [f"lpv_backoff {eps} is not a step of the ladder {LPV_BACKOFF_LADDER}"]
+
+
+def _lpv(n: dict) -> list[str]:
+    return _lpv_box(n) + _lpv_backoff(n)
+
+
 def _lpv_box(n: dict) -> list[str]:
     """The box is the largest scale tried whose γ* is within 25 % of the centre's."""
     scan, chosen = n["gamma_opt_by_box_scale"], n["reduced_box_scale"]
@@ -238,9 +262,10 @@ CRITERIA: tuple[Criterion, ...] = (
                "jm_sensitivity.numbers.*.dk.controller_order",
                "jm_sensitivity.numbers.*.dk.stop_reason"),
               "short D-K runs: best iterate in range and no worse than the start"),
-    Criterion("lpv", _lpv_box, ("lpv.numbers.reduced_box_scale",
-                                "lpv.comparisons.reduced box*"),
-              "the largest box scale whose γ* stays within 25 % of the centre's"),
+    Criterion("lpv", _lpv, ("lpv.numbers.reduced_box_scale", "lpv.comparisons.reduced box*",
+                            "lpv.numbers.lpv_backoff"),
+              "the largest box scale whose γ* stays within 25 % of the centre's; the smallest "
+              "backoff of the ladder whose controller reconstruction succeeds"),
 )
 
 # Lists of records along a path chosen by a rule: compared record by record while the records'
@@ -262,6 +287,11 @@ DEPENDS: tuple[tuple[str, tuple[str, ...]], ...] = (
      ("lpv.numbers.lpv_*", "lpv.numbers.spiral_*", "lpv.numbers.frozen_*",
       "lpv.numbers.lti_frozen_reduced_box_vertices", "lpv.numbers.lti_quadratic_reduced_box",
       "lpv.comparisons.*")),
+    # the controller is rebuilt at γ = (1 + ε)·γ*: a different ε is a different controller
+    ("lpv.numbers.lpv_backoff",
+     ("lpv.numbers.lpv_gamma", "lpv.numbers.lpv_frozen_*", "lpv.numbers.lpv_quadratic_*",
+      "lpv.numbers.lpv_order", "lpv.numbers.spiral_*", "lpv.numbers.frozen_lpv_*",
+      "lpv.comparisons.LPV gamma (reduced box, achieved)", "lpv.comparisons.spiral*")),
 )
 
 
@@ -349,10 +379,10 @@ def compare(ours: Any, ref: Any, path: str = "", *, spread: dict[str, float] | N
         if not isinstance(ours, dict):
             return [f"{path}: expected a mapping, got {type(ours).__name__}"]
         sub = lambda k: f"{path}.{k}".lstrip(".")  # noqa: E731
-        out = [sub(k) + ": missing (in the reference)" for k in ref
-               if k not in ours and not _matches(sub(k), skip)]
+        kept = lambda k: not (_matches(sub(k), skip) or _never(sub(k)))  # noqa: E731
+        out = [sub(k) + ": missing (in the reference)" for k in ref if k not in ours and kept(k)]
         out += [sub(k) + ": new quantity (not in the reference)" for k in ours
-                if k not in ref and not _matches(sub(k), skip)]
+                if k not in ref and kept(k)]
         for key in ref:
             if key in ours:
                 out += compare(ours[key], ref[key], sub(key), spread=spread, skip=skip)

@@ -82,6 +82,12 @@ def test_criteria_constants_are_the_sections_own():
 
     assert rcmp.RP_TOLERANCE == order_reduction.RP_TOLERANCE
     assert rcmp.BOX_SCALES == lpv.SCALES and rcmp.GAMMA_GROWTH == lpv.GAMMA_GROWTH
+    import inspect
+
+    from robustctl.lpv import lpv_hinfsyn
+
+    default = inspect.signature(lpv_hinfsyn).parameters["backoff"].default
+    assert rcmp.LPV_BACKOFF_LADDER[:3] == (default, 4 * default, 16 * default)
 
 
 def test_criteria_catch_a_wrong_choice_on_a_copy():
