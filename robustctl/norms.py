@@ -125,20 +125,23 @@ def _checked_peak(A, B, C, D, gpeak: float, fpeak: float) -> tuple[float, float]
     1. the gain at AB13DD's frequency is re-evaluated by a direct solve; a reported value more
        than 1e-6 above it is not attained and is replaced by a local search around it;
     2. the gain on a grid through the poles' frequencies is evaluated; a grid point above the
-       value proves it low, and the best such point is refined by a bounded search in ``log ω``.
+       value proves it low, and the best such point is refined by a bounded search in ``log ω``;
+       so is a grid maximum away from AB13DD's frequency within 0.1 % of its value (a
+       competing peak), which is kept if it ends higher.
 
     The result is the largest gain attained by either search (a direct solve at one frequency).
     """
     if not math.isfinite(fpeak):
-        attained = float(np.linalg.svd(D, compute_uv=False)[0]) if D.size else 0.0
+        attained, where = (float(np.linalg.svd(D, compute_uv=False)[0]) if D.size else 0.0), fpeak
     else:
-        attained = float(_gains(A, B, C, D, np.array([fpeak]))[0])
+        attained, where = float(_gains(A, B, C, D, np.array([fpeak]))[0]), fpeak
+        if fpeak > 0.0:  # the top of AB13DD's peak (it stopped 3e-6 below it on one kernel)
+            attained, where = _refine(A, B, C, D, fpeak / 1.2, fpeak * 1.2, attained, fpeak)
     if gpeak > attained * (1.0 + _ATTAINED_RTOL):
         _log.debug("AB13DD reports %.10g at %.6g rad/s where the gain is %.10g", gpeak, fpeak,
                    attained)
-        gpeak = attained
-        if 0.0 < fpeak < math.inf:
-            gpeak, fpeak = _refine(A, B, C, D, fpeak / 1.5, fpeak * 1.5, attained, fpeak)
+    if gpeak > attained * (1.0 + _ATTAINED_RTOL) or attained > gpeak:
+        gpeak, fpeak = attained, where
     # Outside [min|p|/10, 10 max|p|] the gain is flat to within a percent; inside, resonance
     # peaks sit at the poles' frequencies (in the grid) and elsewhere the gain varies on the
     # scale of a decade, so 10 points per decade find every peak's neighbourhood.
@@ -151,12 +154,18 @@ def _checked_peak(A, B, C, D, gpeak: float, fpeak: float) -> tuple[float, float]
                                   np.abs(poles.imag), mags]))
     g = _gains(A, B, C, D, w)
     k = int(np.argmax(g))
-    if not g[k] > gpeak * (1.0 + _ATTAINED_RTOL):
-        return gpeak, fpeak
     left, right = w[max(k - 1, 0)], w[min(k + 1, w.size - 1)]
+    # a competing peak: the grid's best point lies away from AB13DD's and nearly as high (a
+    # flat, all-pass-like gain such as a Hankel-norm reduction error has many near-equal local
+    # maxima; AB13DD stopped 3e-6 below the highest on one kernel)
+    competing = g[k] >= gpeak * (1.0 - 1e-3) and not left <= fpeak <= right
+    if not (g[k] > gpeak * (1.0 + _ATTAINED_RTOL) or competing):
+        return gpeak, fpeak
     if left <= 0.0:
         left = min(right, lo) * 1e-3
     best, where = _refine(A, B, C, D, left, right, float(g[k]), float(w[k]))
+    if best <= gpeak:
+        return gpeak, fpeak
     _log.debug("AB13DD peak %.10g at %.6g rad/s is below the attained gain %.10g at %.6g rad/s: "
                "using the latter", gpeak, fpeak, best, where)
     return best, where

@@ -81,9 +81,15 @@ def test_slow_dscale_pole_is_not_an_imaginary_axis_eigenvalue(plants, slicot_sea
     # SLICOT's search achieves 2.64: every γ above it is feasible, and the Riccati test says so
     for gamma in (1.01 * slicot_search["slow_pole"], 3.0, 10.0, 1e3):
         assert gamma_feasible(plant, gamma)
-    # below: SB10FD's central controller at γ = 2.5 does not achieve 2.5 (consistent with "no")
-    Ak, Bk, Ck, Dk, _ = slycot.sb10fd(P.nstates, 5, 5, 1, 1, 2.5, P.A, P.B, P.C, P.D)
-    assert hinf_norm(lft_lower(P, ct.ss(Ak, Bk, Ck, Dk))).value > 2.5
+    # below: SB10FD either refuses γ = 2.5 (INFO = 8 with OpenBLAS's generic and Sandy Bridge
+    # kernels) or returns a central controller that does not achieve it (Haswell): both are
+    # consistent with "no"
+    try:
+        Ak, Bk, Ck, Dk, _ = slycot.sb10fd(P.nstates, 5, 5, 1, 1, 2.5, P.A, P.B, P.C, P.D)
+    except slycot.exceptions.SlycotArithmeticError as exc:
+        assert exc.info == 8
+    else:
+        assert hinf_norm(lft_lower(P, ct.ss(Ak, Bk, Ck, Dk))).value > 2.5
     assert not gamma_feasible(plant, 2.5)
 
 

@@ -66,13 +66,24 @@ def design1():
     return problems.mixsyn_design(1)
 
 
+def _at(sys, w: float) -> complex:
+    """``sys(jω)`` of a SISO system by a direct solve on a TB01ID-balanced realization."""
+    from robustctl._balance import balance_matrices
+
+    A, B, C = balance_matrices(*(np.asarray(x, dtype=float) for x in (sys.A, sys.B, sys.C)))
+    x = np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, B)
+    return complex((C @ x + np.asarray(sys.D))[0, 0])
+
+
 def test_mixsyn_design_analysed_on_true_plant(design1):
     d = design1
     assert d.hinf.stable and d.loop.stable and "s = -0.0001" in d.note
     assert d.hinf.verified_norm <= d.hinf.gamma * (1 + 1e-6)
     for w in (0.01, 1.0, 30.0):  # S + T = 1 on the true plant, and T = GK/(1 + GK)
-        S, T = complex(d.loops.S(1j * w)), complex(d.loops.T(1j * w))
-        L = complex(d.plant[0, 0](1j * w)) * complex(d.K(1j * w))
+        # evaluated on balanced realizations: python-control's evaluation of these badly scaled
+        # ones moved by 2e-7 between BLAS kernels
+        S, T = _at(d.loops.S, w), _at(d.loops.T, w)
+        L = _at(d.plant[0, 0], w) * _at(d.K, w)
         assert S + T == pytest.approx(1.0, abs=1e-8)
         assert T == pytest.approx(L / (1 + L), rel=1e-7)
     assert d.reference.steady_state == pytest.approx(1.0, rel=1e-9)  # plant integrator: type 1

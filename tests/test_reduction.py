@@ -61,11 +61,12 @@ def freqresp(sys: ct.StateSpace, omega: np.ndarray = OMEGA) -> np.ndarray:
 def within(value: float, bound: float, sigma1: float, stiffness: float = 1.0) -> bool:
     """``value <= bound`` up to the rounding described at RTOL_BOUND.
 
-    ``stiffness`` (``max |p| / min |p|`` of the poles) scales the absolute part: near the
-    slowest pole the frequency response of a realization is only known to about
-    ``eps·stiffness`` relative, and so is the reduced model built from it.
+    ``stiffness`` (``max |p| / min |p|`` of the poles) scales the absolute part: the Schur
+    split and the balancing of a matrix with that eigenvalue spread make the computed reduced
+    model the exact one of a model perturbed by about ``eps·stiffness`` relative, times a
+    modest factor (10).
     """
-    atol = max(ATOL_BOUND, np.finfo(float).eps * stiffness)
+    atol = max(ATOL_BOUND, 10.0 * np.finfo(float).eps * stiffness)
     return value <= bound * (1 + RTOL_BOUND) + atol * sigma1
 
 
@@ -216,12 +217,14 @@ def test_stiff_thesis_controller(method):
         assert red.n_unstable == 0 and red.order == k
         assert np.all(np.linalg.eigvals(red.reduced.A).real < 0)
         assert within(red.error_lower_bound, red.error_hinf, hsv[0], stiff)
-        # measured: Hankel-norm order 3 exceeds σ4 + β by 1.3e-6 (2.9e-7 σ1), confirmed in
-        # 50-digit arithmetic at 0.002 rad/s, next to the -1.2e-3 pole (AB13DD had reported
-        # the smaller value at ω = inf and hid it); eps·stiffness = 2e-6 covers it
+        # measured: Hankel-norm order 3 exceeds σ4 (= the bound: Glover's error is all-pass)
+        # by 1.3e-6 absolute with the Haswell kernel and 5.6e-5 with OpenBLAS's generic one,
+        # confirmed in 50-digit arithmetic at 0.002 rad/s next to the -1.2e-3 pole (AB13DD had
+        # reported the smaller value at ω = inf and hid it); 10·eps·stiffness·σ1 = 9.5e-5
         assert within(red.error_hinf, red.error_upper_bound, hsv[0], stiff)
-        if method is hankel_norm_approx:
-            assert red.error_hankel == pytest.approx(hsv[k], rel=1e-6)
+        if method is hankel_norm_approx:  # same accuracy limit as the bound check above
+            tol = 10.0 * np.finfo(float).eps * stiff * hsv[0]
+            assert red.error_hankel == pytest.approx(hsv[k], rel=1e-6, abs=tol)
     # the near-integrator is kept as an unstable mode once the margin covers it
     red = method(K, 2, offset=2e-3)
     assert red.n_unstable == 1

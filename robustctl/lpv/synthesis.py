@@ -133,8 +133,10 @@ def _diagnose(cp, name: str, verts, gamma, params, exc: Exception) -> Exception:
     status = getattr(exc, "status", "solver failure")
     at = "" if gamma is None else f" at gamma={gamma:.6g}"
     for i, v in enumerate(verts):
-        for block in (("R", "S") if gamma is None else ("R, S and coupling",)):
-            if gamma is None:
+        # stabilisability (R) and detectability (S) are necessary at every γ: a vertex that
+        # fails them is named as such even when γ is given ("raise gamma" would not help)
+        for block in ("R", "S") if gamma is None else ("R", "S", "R, S and coupling"):
+            if block in ("R", "S"):
                 ok = _stabilisability(cp, name, [v], block)
             else:
                 R = cp.Variable(v.A.shape, symmetric=True)
@@ -345,6 +347,8 @@ def _design(cp, name, verts, params, gamma, backoff, verbose):
             levels = ((1 + eps / 2) * gopt, (1 + eps) * gopt)
             return gopt, rho, eps, _attempt(cp, name, verts, params, levels)
         except (SolverError, InfeasibleError) as exc:
+            if isinstance(exc, InfeasibleError) and exc.status.endswith(("block R", "block S")):
+                raise  # a vertex that is not stabilisable or detectable: no backoff helps
             nxt = max(4 * eps, 1e-3)
             if nxt > _MAX_BACKOFF:
                 raise SolverError(

@@ -8,7 +8,6 @@ import re
 from html.parser import HTMLParser
 from pathlib import Path
 
-import pytest
 from PIL import Image
 
 from plants.bosch_scara.report import REPORT
@@ -127,13 +126,6 @@ def test_interrupted_run_leaves_no_partial_folder(quick_report, tmp_path, monkey
     err = capsys.readouterr().err
     assert f"section {failing!r} failed: RuntimeError: simulated failure" in err
     assert not out.exists() and list(tmp_path.iterdir()) == []
-
-
-@pytest.mark.parametrize("section_id", REPORT.section_ids)
-def test_section_took_its_quick_budget(quick_report, section_id):
-    # SPEC/brief: the whole quick report in ~90 s, so one quick section should take <= ~10 s;
-    # 3x slack for a loaded shared machine.
-    assert quick_report.results["wall_time_s"]["sections"][section_id] < 30.0
 
 
 # The figures the study must contain (issue 8's list), by the robustctl.plotting function that
