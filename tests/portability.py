@@ -101,7 +101,8 @@ def matrix() -> list[Config]:
     return out
 
 
-_SUMMARY = re.compile(r"^=+ (.*) in ([\d.]+)s")
+# pytest -q ends with "764 passed in 315.2s (0:05:15)"; without -q the line is framed by "="
+_SUMMARY = re.compile(r"^=*\s*(\d+ (?:passed|failed|error)[^=]*?) in ([\d.]+)s")
 
 
 def run(config: Config, out: Path, report_only: bool) -> dict:
@@ -174,6 +175,10 @@ def main(argv: list[str] | None = None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     if args.summarize:
         rows = json.loads((args.out / "table.json").read_text(encoding="utf-8"))
+        for r in rows:  # re-read the summary line (older runs parsed it less well)
+            text = Path(r["log"]).read_text(encoding="utf-8", errors="replace")
+            found = [m.group(1) for line in text.splitlines() if (m := _SUMMARY.match(line))]
+            r["summary"] = found[-1] if found else r["summary"]
     else:
         with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
             rows = list(pool.map(lambda c: run(c, args.out, args.report_only), configs))
