@@ -31,6 +31,9 @@ _EXPORTS: dict[str, str] = {
     # norms
     "hinf_norm": "norms",
     "linf_norm": "norms",
+    # stability verdicts with rounding bands
+    "pole_stability": "stability",
+    "StabilityVerdict": "stability",
     "HinfNorm": "norms",
     # H-infinity synthesis and loop metrics (API.md §3)
     "hinfsyn": "hinf",
@@ -103,5 +106,6 @@ if TYPE_CHECKING:  # pragma: no cover - static analysers see the eager imports
         hankel_norm_approx,
         hankel_singular_values,
     )
+    from .stability import StabilityVerdict, pole_stability
     from .uncertainty import UComplex, ULTIDyn, UReal
     from .usys import UncertainSystem

@@ -43,6 +43,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from .errors import DimensionError
+
 __all__ = ["StabilityVerdict", "pole_stability", "stability"]
 
 DEFAULT_RTOL = 1e-9  # damping-ratio floor: below it a pole is on the boundary
@@ -145,12 +147,8 @@ def pole_stability(
     """
     A = np.atleast_2d(np.asarray(A, dtype=float))
     if A.ndim != 2 or A.shape[0] != A.shape[1]:
-        from .errors import DimensionError
-
         raise DimensionError(f"A must be a square matrix; got shape {A.shape}")
     if not np.all(np.isfinite(A)):
-        from .errors import DimensionError
-
         raise DimensionError("A has non-finite entries (nan or inf): no poles can be computed")
     if A.shape[0] == 0:
         return StabilityVerdict(True, False, 0, 0.0 if discrete else -np.inf, None, 0.0, discrete)
