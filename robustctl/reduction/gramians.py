@@ -30,7 +30,17 @@ class Balanced:
     n_minimal: int
 
 
-def _lyap_factor(A: np.ndarray, F: np.ndarray, trans: str) -> np.ndarray:
+def _check_stable(A: np.ndarray) -> None:
+    verdict = pole_stability(A)
+    if not verdict.stable:
+        raise SolverError(
+            "Gramian factor requested for a realization that is not stable "
+            f"({verdict.describe()}); Gramians exist only for stable systems: split off the "
+            "unstable part first (the reduction routines do this with `offset`)"
+        )
+
+
+def _lyap_factor(A: np.ndarray, F: np.ndarray, trans: str, *, checked: bool = False) -> np.ndarray:
     """Triangular ``U`` with ``X = U U'`` (trans 'T', F is n×m) or ``X = U'U`` ('N', F m×n).
 
     ``A`` must be stable: the Gramian of a realization with a pole on or right of the imaginary
@@ -43,13 +53,8 @@ def _lyap_factor(A: np.ndarray, F: np.ndarray, trans: str) -> np.ndarray:
     m = F.shape[1] if trans == "T" else F.shape[0]
     if n == 0 or m == 0:
         return np.zeros((n, n))
-    verdict = pole_stability(A)
-    if not verdict.stable:
-        raise SolverError(
-            "Gramian factor requested for a realization that is not stable "
-            f"({verdict.describe()}); Gramians exist only for stable systems: split off the "
-            "unstable part first (the reduction routines do this with `offset`)"
-        )
+    if not checked:
+        _check_stable(A)
     # SB03OD wants op(F) with at most n rows; an R factor has the same product F'F (or F F').
     if m > n:
         R = np.linalg.qr(F.T if trans == "T" else F, mode="r")
@@ -74,7 +79,10 @@ def _lyap_factor(A: np.ndarray, F: np.ndarray, trans: str) -> np.ndarray:
 
 def gramian_factors(sys: Realization) -> tuple[np.ndarray, np.ndarray]:
     """``(Lc, Lo)`` with controllability Gramian ``P = Lc Lc'`` and observability ``Q = Lo' Lo``."""
-    return _lyap_factor(sys.A, sys.B, "T"), _lyap_factor(sys.A, sys.C, "N")
+    if sys.n:
+        _check_stable(sys.A)  # once for both factors
+    return (_lyap_factor(sys.A, sys.B, "T", checked=True),
+            _lyap_factor(sys.A, sys.C, "N", checked=True))
 
 
 def stable_hsv(sys: Realization) -> np.ndarray:
