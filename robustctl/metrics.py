@@ -22,6 +22,7 @@ import control as ct
 import numpy as np
 from scipy.optimize import brentq
 
+from ._freqresp import response_stack
 from ._threads import single_blas_thread
 from ._validate import finite_lti
 from .errors import DimensionError
@@ -107,13 +108,7 @@ def _grid(*systems: ct.StateSpace, points_per_decade: int = 200) -> np.ndarray:
 
 def _response(sys: ct.StateSpace, w: np.ndarray) -> np.ndarray:
     """Frequency response (n_out, n_in, len(w)) by one linear solve per frequency."""
-    A, B, C, D = (np.asarray(x, float) for x in (sys.A, sys.B, sys.C, sys.D))
-    n = A.shape[0]
-    if n == 0:
-        return np.repeat(D[:, :, None], w.size, axis=2).astype(complex)
-    M = 1j * w[:, None, None] * np.eye(n) - A
-    X = np.linalg.solve(M, np.broadcast_to(B, (w.size, *B.shape)))
-    return np.moveaxis(C @ X + D, 0, 2)
+    return np.moveaxis(response_stack(sys.A, sys.B, sys.C, sys.D, w), 0, 2)
 
 
 def _crossings(f, w: np.ndarray, values: np.ndarray) -> list[tuple[float, int]]:

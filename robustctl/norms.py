@@ -11,6 +11,7 @@ import numpy as np
 
 from ._backends import require
 from ._balance import balance_matrices
+from ._freqresp import response_stack
 from ._threads import single_blas_thread
 from ._validate import finite_lti
 from .errors import DimensionError, SolverError
@@ -99,19 +100,17 @@ def _peak(A, B, C, D, tol: float, *, stable: bool) -> HinfNorm:
             gpeak, fpeak = slycot.ab13dd("C", "I", "S", "D", n, m, p, A, np.eye(n), B, C, D, tol)
         except Exception as exc:  # slycot raises its own SlycotError subclasses
             raise SolverError(f"SLICOT AB13DD failed: {exc}") from exc
-        gpeak, fpeak = _checked_peak(A, B, C, D, float(gpeak), float(fpeak))
+        gpeak, fpeak = _checked_peak(A, B, C, D, float(gpeak), float(fpeak), poles)
     return HinfNorm(gpeak, fpeak, stable=stable)
 
 
 def _gains(A, B, C, D, w: np.ndarray) -> np.ndarray:
     """``σ̄(G(jω))`` for every ``ω`` in ``w`` (one batched solve)."""
-    n = A.shape[0]
-    M = 1j * w[:, None, None] * np.eye(n) - A
-    G = C @ np.linalg.solve(M, np.broadcast_to(B, (w.size, *B.shape))) + D
-    return np.linalg.svd(G, compute_uv=False)[:, 0]
+    return np.linalg.svd(response_stack(A, B, C, D, w), compute_uv=False)[:, 0]
 
 
-def _checked_peak(A, B, C, D, gpeak: float, fpeak: float) -> tuple[float, float]:
+def _checked_peak(A, B, C, D, gpeak: float, fpeak: float,
+                  poles: np.ndarray | None = None) -> tuple[float, float]:
     """AB13DD's peak checked against the gains its frequency and a grid actually attain.
 
     AB13DD (Bruinsma–Steinbuch) is global in exact arithmetic, but its frequency-response
@@ -130,6 +129,7 @@ def _checked_peak(A, B, C, D, gpeak: float, fpeak: float) -> tuple[float, float]
        competing peak), which is kept if it ends higher.
 
     The result is the largest gain attained by either search (a direct solve at one frequency).
+    ``poles`` are the eigenvalues of ``A`` when the caller has them already.
     """
     if not math.isfinite(fpeak):
         attained, where = (float(np.linalg.svd(D, compute_uv=False)[0]) if D.size else 0.0), fpeak
@@ -137,15 +137,14 @@ def _checked_peak(A, B, C, D, gpeak: float, fpeak: float) -> tuple[float, float]
         attained, where = float(_gains(A, B, C, D, np.array([fpeak]))[0]), fpeak
         if fpeak > 0.0:  # the top of AB13DD's peak (it stopped 3e-6 below it on one kernel)
             attained, where = _refine(A, B, C, D, fpeak / 1.2, fpeak * 1.2, attained, fpeak)
-    if gpeak > attained * (1.0 + _ATTAINED_RTOL):
-        _log.debug("AB13DD reports %.10g at %.6g rad/s where the gain is %.10g", gpeak, fpeak,
-                   attained)
     if gpeak > attained * (1.0 + _ATTAINED_RTOL) or attained > gpeak:
+        _log.debug("AB13DD reports %.10g at %.6g rad/s; the attained gain there is %.10g at "
+                   "%.6g rad/s", gpeak, fpeak, attained, where)
         gpeak, fpeak = attained, where
     # Outside [min|p|/10, 10 max|p|] the gain is flat to within a percent; inside, resonance
     # peaks sit at the poles' frequencies (in the grid) and elsewhere the gain varies on the
     # scale of a decade, so 10 points per decade find every peak's neighbourhood.
-    poles = np.linalg.eigvals(A)
+    poles = np.linalg.eigvals(A) if poles is None else poles
     mags = np.abs(poles[np.abs(poles) > 0])
     lo, hi = (mags.min() / 10.0, mags.max() * 10.0) if mags.size else (1e-2, 1e2)
     decades = max(1.0, np.log10(hi / lo))

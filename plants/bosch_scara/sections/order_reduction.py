@@ -95,10 +95,15 @@ class Candidate:
         }
 
 
-def closed_loop_stable(P: ct.StateSpace, K: ct.StateSpace) -> bool:
+def closed_loop_verdict(P: ct.StateSpace, K: ct.StateSpace):
     """Internal stability of ``F_l(P, K)``: every closed-loop pole left of the axis by more than
     its rounding band (:mod:`robustctl.stability`); a marginal loop is not accepted."""
-    return pole_stability(lft_lower(P, K).A).stable
+    return pole_stability(lft_lower(P, K).A)
+
+
+def closed_loop_stable(P: ct.StateSpace, K: ct.StateSpace) -> bool:
+    """:func:`closed_loop_verdict`'s ``stable``."""
+    return closed_loop_verdict(P, K).stable
 
 
 def rp_peak(problem, K: ct.StateSpace, omega: np.ndarray) -> float:
@@ -119,7 +124,7 @@ def scan_orders(
     out = []
     for order in range(max(n_unstable, 1), K.nstates):
         red = hankel_norm_approx(K, order)
-        verdict = pole_stability(lft_lower(problem.P, red.reduced).A)
+        verdict = closed_loop_verdict(problem.P, red.reduced)
         stable = verdict.stable
         peak = rp_peak(problem, red.reduced, omega) if stable else float("inf")
         out.append(Candidate(order, red, stable, peak))
