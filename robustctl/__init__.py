@@ -28,6 +28,9 @@ _EXPORTS: dict[str, str] = {
     "lft_lower": "lft",
     "lft_upper": "lft",
     "star": "lft",
+    # the generalized plant and its nine-matrix split
+    "GeneralizedPlant": "plant",
+    "Partition": "plant",
     # norms
     "hinf_norm": "norms",
     "linf_norm": "norms",
@@ -100,6 +103,7 @@ if TYPE_CHECKING:  # pragma: no cover - static analysers see the eager imports
         worst_case_gain_curve,
     )
     from .norms import HinfNorm, hinf_norm, linf_norm
+    from .plant import GeneralizedPlant, Partition
     from .reduction import (
         Reduction,
         balanced_truncation,

@@ -8,7 +8,8 @@ import pytest
 
 from robustctl.errors import AssumptionError
 from robustctl.hinf import hinfsyn
-from robustctl.hinf.assumptions import check_assumptions, partition
+from robustctl.hinf.assumptions import check_assumptions
+from robustctl.plant import partition
 
 
 def _plant(A, B1, B2, C1, C2, D11, D12, D21, D22=None):

@@ -29,10 +29,11 @@ import slycot
 
 from robustctl.errors import AssumptionError, InfeasibleError
 from robustctl.hinf import hinfsyn
-from robustctl.hinf.assumptions import check_assumptions, partition
-from robustctl.hinf.gamma_test import gamma_feasible, normalize
+from robustctl.hinf.assumptions import check_assumptions
+from robustctl.hinf.feasibility import RiccatiTest, gamma_feasible, normalize
 from robustctl.lft import lft_lower
 from robustctl.norms import hinf_norm
+from robustctl.plant import partition
 
 _DATA = Path(__file__).parent / "data" / "hinf_dscaled_scara.npz"
 _RTOL = 2e-3  # the γ tolerance musyn's K steps use
@@ -77,7 +78,7 @@ def test_slow_dscale_pole_is_not_an_imaginary_axis_eigenvalue(plants, slicot_sea
     P = plants["slow_pole"]
     poles = np.linalg.eigvals(P.A)
     assert np.min(np.abs(poles)) < 2e-4 and np.max(np.abs(poles)) > 1e3  # the spread at stake
-    plant = normalize(partition(P, 1, 1))
+    plant = RiccatiTest.build(normalize(partition(P, 1, 1)))
     # SLICOT's search achieves 2.64: every γ above it is feasible, and the Riccati test says so
     for gamma in (1.01 * slicot_search["slow_pole"], 3.0, 10.0, 1e3):
         assert gamma_feasible(plant, gamma)

@@ -102,7 +102,7 @@ def test_robust_hinf_design_stable_on_the_perturbed_family():
 def test_constant_dscaling_leaves_the_perturbed_plant_unchanged():
     # D commutes with diag(δ_J, δ_F): F_u(P_D, Δ) = F_u(P, Δ) for every Δ
     prob = problems.robust_problem(1)
-    PD = problems.scale_uncertainty_channels(prob, [1.0, 13.0])
+    PD = prob.generalized.scale_uncertainty([1.0, 13.0]).P
     for delta in ((0.4, -0.9), (1.0, 1.0)):
         a, b = lft_upper(prob.P, np.diag(delta)), lft_upper(PD, np.diag(delta))
         for w in (0.2, 97.0):

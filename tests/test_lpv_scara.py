@@ -10,7 +10,7 @@ from plants.bosch_scara import joint_model, lpv_joint_model
 from plants.bosch_scara.sections.lpv import WEIGHTS, _box, generalized_plant, spiral
 from robustctl.errors import SolverError
 from robustctl.hinf import performance_weight
-from robustctl.lpv import PolytopicSystem, lpv_gamma_opt, lpv_hinfsyn, quadratic_hinf
+from robustctl.lpv import lpv_gamma_opt, lpv_hinfsyn, quadratic_hinf
 from robustctl.lpv.analysis import _verify
 from robustctl.norms import hinf_norm
 
@@ -60,13 +60,13 @@ def test_reduced_box_design_and_full_box_gamma():
 
 
 def test_a_posteriori_certified_gamma():
-    from robustctl.lpv._plant import partition
     from robustctl.lpv.synthesis import _brl_residual, _certify
+    from robustctl.plant import partition
 
     # x' = -x + w + u, z = (x, u), y = x + w; the static controller u = -y gives the closed
     # loop x' = -2x, z = (x, -x - w): its BRL with X = Xcl certifies exactly its own gamma.
     P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]], [[0, 0], [0, 1], [1, 0]])
-    v = partition(PolytopicSystem([P], [[0.0]]), 1, 1)[0]
+    v = partition(P, 1, 1)
     Om = np.array([[-1.0, 0.0], [0.0, -1.0]])  # Ak = -1 (unused state), Dk = -1
     Xcl = np.diag([1.0, 1.0])
     g = _certify([v], Xcl, [Om], [0.5], "test")[0]  # the solver's 0.5 is too small: raised

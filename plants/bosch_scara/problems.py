@@ -22,7 +22,7 @@ no shift is needed (``integrator_shift=None``). Every controller is analysed on 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import control as ct
 import numpy as np
@@ -31,8 +31,9 @@ import scipy.linalg as sla
 from robustctl.blocks import BlockStructure
 from robustctl.errors import DimensionError
 from robustctl.hinf import HinfResult, augw, hinfsyn, performance_weight
-from robustctl.hinf.assumptions import check_assumptions, partition
+from robustctl.hinf.assumptions import check_assumptions
 from robustctl.metrics import LoopMetrics, StepMetrics, loop_metrics, step_metrics
+from robustctl.plant import GeneralizedPlant
 from robustctl.usys import UncertainSystem
 
 from .model import joint_model, uncertain_joint_model
@@ -51,7 +52,6 @@ __all__ = [
     "robust_hinf_design",
     "robust_problem",
     "robust_weights",
-    "scale_uncertainty_channels",
     "shift_integrators",
 ]
 
@@ -100,19 +100,21 @@ def shift_integrators(sys: ct.StateSpace, eps: float) -> tuple[ct.StateSpace, in
 class MixsynProblem:
     """The S/KS problem of one §4.6.1 design.
 
-    ``P`` is ``augw(G_design, wP, 1)`` (inputs ``(r, u)``, outputs ``(e_p, e_u, v)``);
-    ``G_true`` is the unshifted control channel ``u -> θ_L``.
+    ``generalized`` is ``augw(G_design, wP, 1)`` (inputs ``(r, u)``, outputs ``(e_p, e_u, v)``,
+    one measurement and one control); ``G_true`` is the unshifted control channel ``u -> θ_L``.
     """
 
-    P: ct.StateSpace
+    generalized: GeneralizedPlant
     G_design: ct.StateSpace
     G_true: ct.StateSpace
     plant: ct.StateSpace  # inputs (u, τ_LD), output θ_L: the true joint model
     weight: ct.TransferFunction
-    nmeas: int
-    ncon: int
     integrator_shift: float | None
     note: str
+
+    @property
+    def P(self) -> ct.StateSpace:
+        return self.generalized.P
 
 
 def _shift_note(count: int, eps: float | None, why: str) -> str:
@@ -132,8 +134,8 @@ def mixsyn_problem(design: int, *, joint: int = 1, integrator_shift: float = DEF
     Examples
     --------
     >>> prob = mixsyn_problem(1)
-    >>> prob.P.ninputs, prob.P.noutputs, prob.integrator_shift
-    (2, 3, 0.0001)
+    >>> prob.P.ninputs, prob.P.noutputs, prob.generalized.nmeas, prob.integrator_shift
+    (2, 3, 1, 0.0001)
     """
     weight = mixsyn_weight(design)
     plant = joint_model(joint, overrides=overrides)
@@ -141,7 +143,8 @@ def mixsyn_problem(design: int, *, joint: int = 1, integrator_shift: float = DEF
     G_design, count = shift_integrators(G_true, integrator_shift)
     P = augw(G_design, weight, 1.0)
     note = _shift_note(count, integrator_shift, "the S/KS problem violates A4 at s = 0 otherwise")
-    return MixsynProblem(P, G_design, G_true, plant, weight, 1, 1, integrator_shift, note)
+    gp = GeneralizedPlant(P, nmeas=1, ncon=1, name=f"S/KS design {design}")
+    return MixsynProblem(gp, G_design, G_true, plant, weight, integrator_shift, note)
 
 
 @dataclass(frozen=True)
@@ -150,15 +153,12 @@ class RobustProblem:
 
     Attributes
     ----------
-    P : control.StateSpace
-        Inputs ``(u_Δ (2), r, d, u)``, outputs ``(y_Δ (2), e_p, e_u, y)``.
-    blocks : BlockStructure
-        The uncertainty blocks only (``δ_J``, ``δ_F``: real scalars), in the order of ``u_Δ``.
-    nmeas, ncon : int
-        1 and 1 (``y`` and ``u``, the last output and input).
-    perf_shape : (int, int)
-        The performance block's (rows, cols) = (n_w, n_z) = (2, 2): ``w = (r, d)``,
-        ``z = (e_p, e_u)`` (MATLAB mussv convention, as in :mod:`robustctl.blocks`).
+    generalized : GeneralizedPlant
+        Inputs ``(u_Δ (2), r, d, u)``, outputs ``(y_Δ (2), e_p, e_u, y)``; its blocks are the
+        uncertainty blocks (``δ_J``, ``δ_F``: real scalars) in the order of ``u_Δ``, one
+        measurement ``y`` and one control ``u``; performance shape ``(n_w, n_z) = (2, 2)``:
+        ``w = (r, d)``, ``z = (e_p, e_u)``. ``P``, ``blocks``, ``nmeas``, ``ncon`` and
+        ``perf_shape`` read through to it.
     uncertain : UncertainSystem
         The uncertain joint model the Δ channels come from.
     Wp, Wu
@@ -167,21 +167,39 @@ class RobustProblem:
         ε when the design model's integrator was shifted, else ``None``.
     note : str
         How the plant integrator was handled.
-    names : tuple of str
-        The blocks' names, e.g. ``("JL1", "FvL1")``.
     """
 
-    P: ct.StateSpace
-    blocks: BlockStructure
-    nmeas: int
-    ncon: int
-    perf_shape: tuple[int, int]
+    generalized: GeneralizedPlant
     uncertain: UncertainSystem
     Wp: ct.TransferFunction
     Wu: float
     integrator_shift: float | None
     note: str
-    names: tuple[str, ...] = field(default=())
+
+    @property
+    def P(self) -> ct.StateSpace:
+        return self.generalized.P
+
+    @property
+    def blocks(self) -> BlockStructure:
+        return self.generalized.blocks
+
+    @property
+    def nmeas(self) -> int:
+        return self.generalized.nmeas
+
+    @property
+    def ncon(self) -> int:
+        return self.generalized.ncon
+
+    @property
+    def perf_shape(self) -> tuple[int, int]:
+        return self.generalized.perf_shape
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The blocks' names, e.g. ``("JL1", "FvL1")``."""
+        return self.uncertain.names
 
 
 def _columns(X: np.ndarray, cols: list[int | None]) -> np.ndarray:
@@ -250,12 +268,13 @@ def robust_problem(joint: int = 1, *, integrator_shift: float | None = None,
         M, count = shift_integrators(M, integrator_shift)
     nd = usys.blocks.m_shape[1]
     P = _fig_4_17(M, nd, ct.ss(Wp), Wu)
-    a = check_assumptions(partition(P, 1, 1))
+    gp = GeneralizedPlant(P, nmeas=1, ncon=1, blocks=usys.blocks,
+                          name=f"robust problem of joint {joint} (Fig. 4.17)")
+    a = check_assumptions(gp.partition())
     why = ("A1-A4 hold: the disturbance d = tau_LD excites the integrator" if a.holds
            else f"assumptions {', '.join(a.failures())} fail")
     note = _shift_note(count, integrator_shift, why)
-    return RobustProblem(P, usys.blocks, 1, 1, (2, 2), usys, Wp, Wu, integrator_shift, note,
-                         usys.names)
+    return RobustProblem(gp, usys, Wp, Wu, integrator_shift, note)
 
 
 @dataclass(frozen=True)
@@ -347,27 +366,8 @@ def mixsyn_design(design: int, *, joint: int = 1, integrator_shift: float = DEFA
     """
     prob = mixsyn_problem(design, joint=joint, integrator_shift=integrator_shift,
                           overrides=overrides)
-    res = hinfsyn(prob.P, prob.nmeas, prob.ncon, rtol=rtol)
+    res = hinfsyn(prob.generalized, rtol=rtol)
     return _analyse(f"mixsyn design {design}", res, prob.plant, prob.note)
-
-
-def scale_uncertainty_channels(prob: RobustProblem, d) -> ct.StateSpace:
-    """``P`` with ``y_Δ -> D y_Δ`` and ``u_Δ -> D⁻¹ u_Δ``, ``D = diag(d)`` (one ``d`` per block).
-
-    A constant diagonal ``D`` commutes with ``Δ = diag(δ_J, δ_F)``, so ``F_u(P_D, Δ) = F_u(P, Δ)``:
-    robust stability and performance (μ) are unchanged; only the H-inf objective, which treats
-    the Δ channels as one unstructured block, changes.
-    """
-    d = np.asarray(d, dtype=float).ravel()
-    nd = prob.blocks.m_shape[1]
-    if d.size != nd or not np.all(d > 0):
-        raise DimensionError(f"d must hold {nd} positive scalings (one per block), got {d!r}")
-    out_scale = np.concatenate([d, np.ones(prob.P.noutputs - nd)])
-    in_scale = np.concatenate([1.0 / d, np.ones(prob.P.ninputs - nd)])
-    P = prob.P
-    return ct.ss(P.A, P.B * in_scale, out_scale[:, None] * P.C,
-                 out_scale[:, None] * P.D * in_scale, inputs=P.input_labels,
-                 outputs=P.output_labels)
 
 
 def best_constant_scaling(prob: RobustProblem, *, bounds: tuple[float, float] = (1e-3, 1e4),
@@ -381,8 +381,7 @@ def best_constant_scaling(prob: RobustProblem, *, bounds: tuple[float, float] = 
         raise DimensionError("best_constant_scaling handles the two-block joint model only")
 
     def gamma(logd: float) -> float:
-        P = scale_uncertainty_channels(prob, [1.0, 10.0**logd])
-        return hinfsyn(P, prob.nmeas, prob.ncon, rtol=rtol).gamma
+        return hinfsyn(prob.generalized.scale_uncertainty([1.0, 10.0**logd]), rtol=rtol).gamma
 
     ratio = (np.sqrt(5.0) - 1.0) / 2.0
     a, b = np.log10(bounds[0]), np.log10(bounds[1])
@@ -416,8 +415,8 @@ def robust_hinf_design(joint: int = 1, *, integrator_shift: float | None = None,
         See :func:`robust_problem` (not needed).
     scaling : None, "constant" or sequence of float
         ``None``: the thesis's unscaled problem. A sequence: constant D-scalings of the Δ
-        channels (:func:`scale_uncertainty_channels`). ``"constant"``: the best constant
-        scaling found by :func:`best_constant_scaling`.
+        channels (:meth:`~robustctl.plant.GeneralizedPlant.scale_uncertainty`). ``"constant"``:
+        the best constant scaling found by :func:`best_constant_scaling`.
     rtol : float
         γ tolerance.
     overrides : mapping of str to float, optional
@@ -430,16 +429,16 @@ def robust_hinf_design(joint: int = 1, *, integrator_shift: float | None = None,
     (True, 8)
     """
     prob = robust_problem(joint, integrator_shift=integrator_shift, overrides=overrides)
-    P, note, name = prob.P, prob.note, "robust H-inf (Fig. 4.17)"
+    plant, note, name = prob.generalized, prob.note, "robust H-inf (Fig. 4.17)"
     if scaling is not None:
         if isinstance(scaling, str):
             if scaling != "constant":
                 raise DimensionError(
                     f"scaling must be None, 'constant' or scalings, got {scaling!r}")
             scaling, _ = best_constant_scaling(prob)
-        P = scale_uncertainty_channels(prob, scaling)
+        plant = plant.scale_uncertainty(scaling)
         d = ", ".join(f"{x:.4g}" for x in np.ravel(scaling))
         note += f"; Δ channels scaled by the constant D = diag({d}) (μ unchanged)"
         name = "robust H-inf, constant D-scaling"
-    res = hinfsyn(P, prob.nmeas, prob.ncon, rtol=rtol)
+    res = hinfsyn(plant, rtol=rtol)
     return _analyse(name, res, joint_model(joint, overrides=overrides), note)

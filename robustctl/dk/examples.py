@@ -2,28 +2,16 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import control as ct
 import numpy as np
 
 from ..blocks import BlockStructure
+from ..plant import GeneralizedPlant
 
-__all__ = ["DKProblem", "distillation_problem"]
-
-
-@dataclass(frozen=True)
-class DKProblem:
-    """A generalized plant for :func:`robustctl.musyn` with its channel counts."""
-
-    P: ct.StateSpace
-    blocks: BlockStructure
-    nmeas: int
-    ncon: int
-    name: str = ""
+__all__ = ["distillation_problem"]
 
 
-def distillation_problem(*, pole: float = 1e-4) -> DKProblem:
+def distillation_problem(*, pole: float = 1e-4) -> GeneralizedPlant:
     """Skogestad & Postlethwaite's DV distillation column with diagonal input uncertainty.
 
     (S&P 2nd ed., §8.12.4 and Table 8.3.) ``G = [[87.8, −86.4], [108.2, −109.6]] / (75 s + 1)``,
@@ -58,4 +46,5 @@ def distillation_problem(*, pole: float = 1e-4) -> DKProblem:
     )
     P = ct.append(wi, wi, wp, wp, ct.ss([], [], [], I, dt=0)) * inner
     blocks = BlockStructure([("complex", 1), ("complex", 1)], names=["delta_1", "delta_2"])
-    return DKProblem(P, blocks, 2, 2, "S&P DV distillation column, diagonal input uncertainty")
+    return GeneralizedPlant(P, nmeas=2, ncon=2, blocks=blocks,
+                            name="S&P DV distillation column, diagonal input uncertainty")

@@ -36,7 +36,8 @@ import numpy as np
 
 from ..blocks import BlockStructure
 from ..errors import AssumptionError, DimensionError, InfeasibleError, SolverError
-from ..lft import lft_lower
+from ..lft import as_statespace, lft_lower
+from ..plant import GeneralizedPlant, as_generalized_plant
 from ..stability import pole_stability
 from .result import DKIteration, DKResult
 from .scaling import ScalingFit, augmented_scalings, channel_groups, fit_dscales, scaled_plant
@@ -50,13 +51,9 @@ _GAMMA_RTOL = 2e-3
 
 @dataclass(frozen=True)
 class _Problem:
-    P: ct.StateSpace
+    plant: GeneralizedPlant
     blocks: BlockStructure  # uncertainty blocks + performance block (mixed, for analysis)
     complex_blocks: BlockStructure  # the same, complexified (for the D-scales)
-    uncertainty: BlockStructure
-    perf_shape: tuple[int, int]
-    nmeas: int
-    ncon: int
     omega: np.ndarray
 
 
@@ -86,9 +83,9 @@ class _Analysis:
 
 def musyn(
     P,
-    blocks,
-    nmeas: int,
-    ncon: int,
+    blocks=None,
+    nmeas: int | None = None,
+    ncon: int | None = None,
     *,
     omega: np.ndarray | None = None,
     max_iter: int = 10,
@@ -103,13 +100,15 @@ def musyn(
 
     Parameters
     ----------
-    P : control.StateSpace
-        Continuous-time generalized plant with inputs ``(u_Δ, w, u)`` and outputs ``(y_Δ, z, y)``.
-    blocks : BlockStructure or sequence of block tuples
+    P : GeneralizedPlant or control.StateSpace
+        Continuous-time generalized plant with inputs ``(u_Δ, w, u)`` and outputs ``(y_Δ, z, y)``;
+        a :class:`~robustctl.plant.GeneralizedPlant` brings its blocks and channel counts.
+    blocks : BlockStructure or sequence of block tuples, optional
         The uncertainty blocks only; their sizes fix the Δ channels. The full complex performance
-        block ``w ← z`` (``dim w × dim z``) is appended automatically.
-    nmeas, ncon : int
-        Number of measurements ``y`` (last outputs) and controls ``u`` (last inputs).
+        block ``w ← z`` (``dim w × dim z``) is appended automatically. Needed with a StateSpace.
+    nmeas, ncon : int, optional
+        Number of measurements ``y`` (last outputs) and controls ``u`` (last inputs); needed with
+        a StateSpace.
     omega : (K,) array_like, optional
         Frequency grid [rad/s] for μ and the D-scale fits (default: 60 log-spaced points spanning
         the plant's poles, one decade either side).
@@ -181,26 +180,33 @@ def _options(max_iter, fit_order, max_fit_order, fit_tol, tol, target, verbose) 
     )
 
 
-def _problem(P, blocks, nmeas: int, ncon: int, omega) -> _Problem:
-    from ..lft import as_statespace
-
-    P = as_statespace(P, "P")
+def _problem(P, blocks, nmeas, ncon, omega) -> _Problem:
+    if not isinstance(P, GeneralizedPlant):
+        P = as_statespace(P, "P")
+        if blocks is None:
+            raise DimensionError("musyn: blocks missing: pass a GeneralizedPlant with blocks, or "
+                                 "P with blocks, nmeas and ncon")
+    plant = as_generalized_plant(P, nmeas, ncon, blocks, caller="musyn")
+    P = plant.P
     if not ct.isctime(P, strict=False):
         raise DimensionError(f"musyn needs a continuous-time plant P; got dt = {P.dt!r}")
-    unc = blocks if isinstance(blocks, BlockStructure) else BlockStructure(blocks)
-    n_ydelta, n_udelta = unc.m_shape
-    nz, nw = P.noutputs - n_ydelta - nmeas, P.ninputs - n_udelta - ncon
+    if plant.blocks is None:
+        raise DimensionError("musyn: the GeneralizedPlant has no uncertainty blocks; give "
+                             "GeneralizedPlant(..., blocks=...)")
+    nw, nz = plant.perf_shape
     if nz < 1 or nw < 1:
+        n_ydelta, n_udelta = plant.n_delta
         raise DimensionError(
-            f"P has {P.noutputs} outputs and {P.ninputs} inputs, but the blocks {unc!r} take "
-            f"{n_ydelta} outputs and {n_udelta} inputs and nmeas = {nmeas}, ncon = {ncon} take "
-            f"the last ones: no performance channels z, w are left; check the blocks and counts"
+            f"P has {P.noutputs} outputs and {P.ninputs} inputs, but the blocks {plant.blocks!r} "
+            f"take {n_ydelta} outputs and {n_udelta} inputs and nmeas = {plant.nmeas}, ncon = "
+            f"{plant.ncon} take the last ones: no performance channels z, w are left; check the "
+            "blocks and counts"
         )
-    full = unc.with_performance(nw, nz)
+    full = plant.blocks.with_performance(nw, nz)
     omega = _default_grid(P) if omega is None else np.asarray(omega, dtype=float).ravel()
     if omega.size < 5 or not (np.all(omega > 0) and np.all(np.diff(omega) > 0)):
         raise DimensionError("omega must hold at least 5 positive, strictly increasing frequencies")
-    return _Problem(P, full, full.complexified(), unc, (nw, nz), nmeas, ncon, omega)
+    return _Problem(plant, full, full.complexified(), omega)
 
 
 def _default_grid(P: ct.StateSpace, points: int = 60) -> np.ndarray:
@@ -215,7 +221,7 @@ def _default_grid(P: ct.StateSpace, points: int = 60) -> np.ndarray:
 
 def _iterate(problem: _Problem, options: _Options) -> DKResult:
     t0 = time.perf_counter()
-    first = _synthesize(problem.P, problem)
+    first = _synthesize(problem.plant.P, problem)
     iterate, current = _record(
         0, problem, first.K, first.gamma, None, time.perf_counter() - t0, 0.0
     )
@@ -276,11 +282,11 @@ def _dk_step(k: int, problem: _Problem, options: _Options, current: _Analysis):
             fits.append(_fit(problem, options, current, orders))
             t_fit += time.perf_counter() - t0
         DL, DRinv = augmented_scalings(
-            fits[-1], problem.complex_blocks, problem.nmeas, problem.ncon
+            fits[-1], problem.complex_blocks, problem.plant.nmeas, problem.plant.ncon
         )
         t0 = time.perf_counter()
         try:
-            res = _synthesize(scaled_plant(problem.P, DL, DRinv), problem)
+            res = _synthesize(scaled_plant(problem.plant.P, DL, DRinv), problem)
         except (InfeasibleError, SolverError, AssumptionError) as exc:
             failure = f"synthesis failed at iteration {k}: {exc}"
             t_syn += time.perf_counter() - t0
@@ -313,12 +319,12 @@ def _synthesize(P: ct.StateSpace, problem: _Problem):
     """
     from ..hinf import hinfsyn
 
-    return hinfsyn(P, problem.nmeas, problem.ncon, rtol=_GAMMA_RTOL)
+    return hinfsyn(P, problem.plant.nmeas, problem.plant.ncon, rtol=_GAMMA_RTOL)
 
 
 def _record(k, problem, K, gamma, scaling: ScalingFit | None, t_syn, t_fit):
     t0 = time.perf_counter()
-    N = lft_lower(problem.P, K)
+    N = lft_lower(problem.plant.P, K)
     analysis = _analyse(N, problem)
     seconds_mu = time.perf_counter() - t0
     iterate = DKIteration(
@@ -416,7 +422,7 @@ def _result(problem: _Problem, history: list[DKIteration], best: int, reason: st
 
     K = history[best].K
     analysis = robust_analysis(
-        lft_lower(problem.P, K), problem.uncertainty, problem.perf_shape, problem.omega
+        lft_lower(problem.plant.P, K), problem.plant.blocks, problem.plant.perf_shape, problem.omega
     )
     return DKResult(
         K=K,

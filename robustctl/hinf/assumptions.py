@@ -27,47 +27,12 @@ import scipy.linalg as sla
 
 from .._balance import balance_matrices
 from ..errors import AssumptionError
+from ..plant import Partition
 
-__all__ = ["HinfAssumptions", "Partition", "check_assumptions", "partition", "raise_for"]
+__all__ = ["HinfAssumptions", "check_assumptions", "raise_for"]
 
 _RANK_TOL = float(np.sqrt(np.finfo(float).eps))  # SLICOT SB10AD's tolerance for D12, D21
 _AXIS_TOL = 1e-9  # |Re λ| <= _AXIS_TOL * max(1, ||A||) counts as "on the imaginary axis"
-
-
-@dataclass(frozen=True)
-class Partition:
-    """The blocks of a generalized plant split into (w, u) inputs and (z, y) outputs."""
-
-    A: np.ndarray
-    B1: np.ndarray
-    B2: np.ndarray
-    C1: np.ndarray
-    C2: np.ndarray
-    D11: np.ndarray
-    D12: np.ndarray
-    D21: np.ndarray
-    D22: np.ndarray
-    input_labels: tuple[str, ...]
-    output_labels: tuple[str, ...]
-
-    @property
-    def n(self) -> int:
-        return self.A.shape[0]
-
-    def channels(self, which: str) -> str:
-        """Human-readable channel list: ``"w"``, ``"u"``, ``"z"`` or ``"y"``."""
-        m1, p1 = self.B1.shape[1], self.C1.shape[0]
-        labels = {"w": self.input_labels[:m1], "u": self.input_labels[m1:],
-                  "z": self.output_labels[:p1], "y": self.output_labels[p1:]}[which]
-        return f"{which} = ({', '.join(labels)})"
-
-
-def partition(P, nmeas: int, ncon: int) -> Partition:
-    """Split ``P`` (``control.StateSpace``): the last ``nmeas`` outputs and ``ncon`` inputs."""
-    A, B, C, D = (np.asarray(x, dtype=float) for x in (P.A, P.B, P.C, P.D))
-    m1, p1 = B.shape[1] - ncon, C.shape[0] - nmeas
-    return Partition(A, B[:, :m1], B[:, m1:], C[:p1], C[p1:], D[:p1, :m1], D[:p1, m1:],
-                     D[p1:, :m1], D[p1:, m1:], tuple(P.input_labels), tuple(P.output_labels))
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """γ-optimal and fixed-γ H-infinity synthesis on a generalized plant, verified.
 
-γ is decided by the exact Riccati test of :mod:`robustctl.hinf.gamma_test` (scipy Schur
+γ is decided by the exact Riccati test of :mod:`robustctl.hinf.feasibility` (scipy Schur
 factorisations of the two Hamiltonians, Parrott bound, spectral-radius coupling): bracketed from the
 Parrott lower bound by doubling, then bisected geometrically until ``γ_hi / γ_lo - 1 <= rtol``. A
 "feasible" verdict of that test is a proof up to rounding, an "infeasible" one is not: on plants
@@ -37,9 +37,10 @@ from .._validate import finite_lti
 from ..errors import AssumptionError, DimensionError, InfeasibleError, SolverError
 from ..lft import lft_lower
 from ..norms import hinf_norm
+from ..plant import GeneralizedPlant, Partition, as_generalized_plant, partition
 from ..stability import pole_stability
-from .assumptions import HinfAssumptions, Partition, check_assumptions, partition, raise_for
-from .gamma_test import NormalizedPlant, gamma_feasible, normalize
+from .assumptions import HinfAssumptions, check_assumptions, raise_for
+from .feasibility import RiccatiTest, gamma_feasible, normalize
 
 __all__ = ["HinfResult", "hinfsyn"]
 
@@ -187,7 +188,7 @@ class _Search:
     caught wrong on this plant (``distrust``; the bisection's result is always checked).
     """
 
-    plant: NormalizedPlant
+    plant: RiccatiTest
     verbose: bool
     certify: Callable[[float], bool] = lambda gamma: False
     iterations: int = 0
@@ -419,9 +420,9 @@ def _controller(P: ct.StateSpace, part: Partition, gamma: float, rtol: float, sl
         "(units), or use a larger rtol.")
 
 
-def hinfsyn(P, nmeas: int, ncon: int, *, gamma_range: tuple[float, float] | None = None,
-            rtol: float = 1e-4, regularize: float | None = None,
-            verbose: bool = False) -> HinfResult:
+def hinfsyn(P, nmeas: int | None = None, ncon: int | None = None, *,
+            gamma_range: tuple[float, float] | None = None, rtol: float = 1e-4,
+            regularize: float | None = None, verbose: bool = False) -> HinfResult:
     """H-infinity synthesis on a generalized plant: γ-optimal (bisection) or at a fixed γ.
 
     ``P`` has inputs ``(w, u)`` and outputs ``(z, y)``; the controller ``u = K y`` (lower LFT)
@@ -431,10 +432,12 @@ def hinfsyn(P, nmeas: int, ncon: int, *, gamma_range: tuple[float, float] | None
 
     Parameters
     ----------
-    P : control.StateSpace
-        Continuous-time generalized plant.
-    nmeas, ncon : int
-        Number of measurements (the last outputs) and controls (the last inputs).
+    P : GeneralizedPlant or control.StateSpace
+        Continuous-time generalized plant (a :class:`~robustctl.plant.GeneralizedPlant`
+        brings its channel counts; its uncertainty channels count as performance channels).
+    nmeas, ncon : int, optional
+        Number of measurements (the last outputs) and controls (the last inputs); needed for a
+        bare StateSpace, implied by a GeneralizedPlant.
     gamma_range : (float, float), optional
         Search only in ``[lo, hi]``: the smallest achievable γ in the range is returned.
         ``(g, g)`` is a fixed-γ synthesis. Default: the γ-optimal search.
@@ -474,6 +477,9 @@ def hinfsyn(P, nmeas: int, ncon: int, *, gamma_range: tuple[float, float] | None
     >>> res.stable, res.verified_norm < 1e-12, round(float(res.K.A[0, 0]), 6)
     (True, True, -3.0)
     """
+    if isinstance(P, GeneralizedPlant):
+        gp = as_generalized_plant(P, nmeas, ncon, caller="hinfsyn")
+        P, nmeas, ncon = gp.P, gp.nmeas, gp.ncon
     P = _as_plant(P)
     _check_counts(P, nmeas, ncon)
     gamma_range = _check_options(gamma_range, rtol, regularize)
@@ -495,7 +501,8 @@ def hinfsyn(P, nmeas: int, ncon: int, *, gamma_range: tuple[float, float] | None
         note = "; ".join(notes)
         raise_for(part, assumptions)
         verified: dict[float, tuple[_Controller, object]] = {}
-        search = _Search(normalize(part), verbose, _certifier(P, part, slycot, verified))
+        test = RiccatiTest.build(normalize(part))
+        search = _Search(test, verbose, _certifier(P, part, slycot, verified))
         gamma, lower = _run_search(search, gamma_range, float(rtol))
         gamma, ctrl, norm = _controller(P, part, gamma, float(rtol), slycot, verified)
         cl = ctrl.cl

@@ -1,42 +1,19 @@
-"""Partitioned vertex data of a polytopic generalized plant, and its validation for synthesis."""
+"""Partitioned vertices of a polytopic generalized plant, and their validation for synthesis."""
 
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 import control as ct
 import numpy as np
 
 from ..errors import AssumptionError, DimensionError
+from ..plant import Partition
+from ..plant import partition as split
 from .polytope import PolytopicSystem
 
-__all__ = ["Vertex", "add_prefilter", "closed_loop", "partition", "require_constant"]
+__all__ = ["add_prefilter", "closed_loop", "partition", "require_constant"]
 
 # Relative tolerance for "this matrix is the same at every vertex".
 _CONST_RTOL = 1e-9
-
-
-@dataclass(frozen=True)
-class Vertex:
-    """One vertex of ``P = [A B1 B2; C1 D11 D12; C2 D21 D22]`` (inputs (w, u), outputs (z, y))."""
-
-    A: np.ndarray
-    B1: np.ndarray
-    B2: np.ndarray
-    C1: np.ndarray
-    C2: np.ndarray
-    D11: np.ndarray
-    D12: np.ndarray
-    D21: np.ndarray
-    D22: np.ndarray
-
-    def scaled(self, t: np.ndarray) -> Vertex:
-        """The same plant in scaled states ``x = diag(t) x_s``."""
-        return Vertex(
-            (self.A * t[None, :]) / t[:, None], self.B1 / t[:, None], self.B2 / t[:, None],
-            self.C1 * t[None, :], self.C2 * t[None, :],
-            self.D11, self.D12, self.D21, self.D22,
-        )
 
 
 def _check_counts(psys: PolytopicSystem, nmeas: int, ncon: int) -> None:
@@ -51,16 +28,10 @@ def _check_counts(psys: PolytopicSystem, nmeas: int, ncon: int) -> None:
             )
 
 
-def partition(psys: PolytopicSystem, nmeas: int, ncon: int) -> list[Vertex]:
+def partition(psys: PolytopicSystem, nmeas: int, ncon: int) -> list[Partition]:
     """Split every vertex into (w, u) inputs and (z, y) outputs (u, y last)."""
     _check_counts(psys, nmeas, ncon)
-    m1, p1 = psys.ninputs - ncon, psys.noutputs - nmeas
-    out = []
-    for v in psys.vertices:
-        A, B, C, D = (np.asarray(x, dtype=float) for x in (v.A, v.B, v.C, v.D))
-        out.append(Vertex(A, B[:, :m1], B[:, m1:], C[:p1], C[p1:],
-                          D[:p1, :m1], D[:p1, m1:], D[p1:, :m1], D[p1:, m1:]))
-    return out
+    return [split(v, nmeas, ncon) for v in psys.vertices]
 
 
 _REMEDY = {
@@ -74,7 +45,7 @@ _REMEDY = {
 }
 
 
-def require_constant(verts: list[Vertex], params: np.ndarray) -> None:
+def require_constant(verts: list[Partition], params: np.ndarray) -> None:
     """Raise ``AssumptionError`` unless B2, C2, D12, D21 and D22 are equal at every vertex."""
     for name in ("B2", "C2", "D12", "D21", "D22"):
         ref = getattr(verts[0], name)
@@ -119,7 +90,7 @@ def add_prefilter(psys: PolytopicSystem, W, ncon: int) -> PolytopicSystem:
     return PolytopicSystem(out, psys.params, psys.names)
 
 
-def closed_loop(v: Vertex, Om: np.ndarray, nk: int) -> tuple[np.ndarray, ...]:
+def closed_loop(v: Partition, Om: np.ndarray, nk: int) -> tuple[np.ndarray, ...]:
     """``(A, B, C, D)`` of ``F_l(P, K)`` for ``K = [[Ak, Bk], [Ck, Dk]] = Om`` and D22 = 0."""
     Ak, Bk, Ck, Dk = Om[:nk, :nk], Om[:nk, nk:], Om[nk:, :nk], Om[nk:, nk:]
     A = np.block([[v.A + v.B2 @ Dk @ v.C2, v.B2 @ Ck], [Bk @ v.C2, Ak]])

@@ -7,6 +7,8 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from ..plant import Partition
+from ._plant import closed_loop, partition
 from .polytope import PolytopicSystem
 
 __all__ = ["LPVResult"]
@@ -115,11 +117,9 @@ class LPVResult:
 
     def closed_loop_at(self, p) -> ct.StateSpace:
         """``F_l(P(p), K(p))`` of the design plant: the map w -> z at a frozen parameter."""
-        from ._plant import closed_loop, partition
-
         verts = partition(self.plant, self.nmeas, self.ncon)
         alpha = self.plant.coordinates(p)
-        v = _mix(verts, alpha)
+        v = Partition.combine(verts, alpha)
         nk = self.vertex_controllers[0].nstates
         return ct.ss(*closed_loop(v, self._core(p), nk))
 
@@ -129,8 +129,6 @@ class LPVResult:
         The closed loop is affine in α because B2, C2, D12, D21 are parameter independent, so
         ``closed_loop_polytope().at(p)`` equals :meth:`closed_loop_at` for every ``p``.
         """
-        from ._plant import closed_loop, partition
-
         verts = partition(self.plant, self.nmeas, self.ncon)
         nk = self.vertex_controllers[0].nstates
         cls = [ct.ss(*closed_loop(v, _omega(K), nk)) for v, K in
@@ -140,11 +138,3 @@ class LPVResult:
 
 def _omega(K: ct.StateSpace) -> np.ndarray:
     return np.block([[K.A, K.B], [K.C, K.D]])
-
-
-def _mix(verts, alpha):
-    from ._plant import Vertex
-
-    fields = Vertex.__dataclass_fields__
-    return Vertex(**{f: np.tensordot(alpha, np.stack([getattr(v, f) for v in verts]), axes=1)
-                     for f in fields})

@@ -38,8 +38,9 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..errors import DimensionError, InfeasibleError, SolverError
+from ..plant import Partition
 from ._lmi import check_polytope, common_scaling, cvx, solve, sym
-from ._plant import Vertex, add_prefilter, closed_loop, partition, require_constant
+from ._plant import add_prefilter, closed_loop, partition, require_constant
 from .result import LPVResult
 
 __all__ = ["lpv_gamma_opt", "lpv_hinfsyn"]
@@ -59,13 +60,13 @@ def _log(verbose: bool, msg: str) -> None:
         print(f"lpv_hinfsyn: {msg}", file=sys.stderr, flush=True)
 
 
-def _bases(v: Vertex) -> tuple[np.ndarray, np.ndarray]:
+def _bases(v: Partition) -> tuple[np.ndarray, np.ndarray]:
     NR = sla.null_space(np.hstack([v.B2.T, v.D12.T]))
     NS = sla.null_space(np.hstack([v.C2, v.D21]))
     return NR, NS
 
 
-def _r_lmi(cp, v: Vertex, R, g, NR: np.ndarray):
+def _r_lmi(cp, v: Partition, R, g, NR: np.ndarray):
     p1, m1 = v.D11.shape
     L = cp.bmat([
         [v.A @ R + R @ v.A.T, R @ v.C1.T, v.B1],
@@ -76,7 +77,7 @@ def _r_lmi(cp, v: Vertex, R, g, NR: np.ndarray):
     return sym(W.T @ L @ W)
 
 
-def _s_lmi(cp, v: Vertex, S, g, NS: np.ndarray):
+def _s_lmi(cp, v: Partition, S, g, NS: np.ndarray):
     p1, m1 = v.D11.shape
     L = cp.bmat([
         [v.A.T @ S + S @ v.A, S @ v.B1, v.C1.T],
@@ -269,7 +270,7 @@ def _lyapunov(R: np.ndarray, S: np.ndarray) -> np.ndarray:
     return np.block([[S, E], [E, E]])
 
 
-def _vertex_lmi(cp, v: Vertex, Xcl: np.ndarray, Om, g):
+def _vertex_lmi(cp, v: Partition, Xcl: np.ndarray, Om, g):
     """Closed-loop bounded real lemma at vertex v: affine in Ω for the fixed Lyapunov ``Xcl``."""
     n, (p1, m1) = v.A.shape[0], v.D11.shape
     m2, p2 = v.B2.shape[1], v.C2.shape[0]
@@ -289,7 +290,7 @@ def _vertex_lmi(cp, v: Vertex, Xcl: np.ndarray, Om, g):
     return sym(M)
 
 
-def _vertex_controller(cp, name, v: Vertex, Xcl: np.ndarray, i: int, gamma2: float):
+def _vertex_controller(cp, name, v: Partition, Xcl: np.ndarray, i: int, gamma2: float):
     """Ω_i of least spectral norm meeting the closed-loop BRL at ``gamma2`` with ``Xcl`` fixed.
 
     Any Ω_i meeting the LMI keeps the quadratic bound; the least-norm one keeps the gains sane.
@@ -360,7 +361,7 @@ def _design(cp, name, verts, params, gamma, backoff, verbose):
             eps = nxt
 
 
-def _brl_residual(v: Vertex, Xcl: np.ndarray, Om: np.ndarray, gamma: float) -> float:
+def _brl_residual(v: Partition, Xcl: np.ndarray, Om: np.ndarray, gamma: float) -> float:
     """Largest eigenvalue of the closed-loop BRL matrix at γ, relative to its largest entry."""
     A, B, C, D = closed_loop(v, Om, v.A.shape[0])
     M = np.block([[A.T @ Xcl + Xcl @ A, Xcl @ B, C.T],

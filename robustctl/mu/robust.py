@@ -19,6 +19,7 @@ import numpy as np
 from .._validate import finite_lti, frequencies
 from ..blocks import BlockStructure
 from ..errors import AssumptionError, DimensionError
+from ..plant import GeneralizedPlant
 from ..stability import stability
 from .bounds import as_structure
 from .sweep import MuResult, mussv
@@ -26,6 +27,7 @@ from .sweep import MuResult, mussv
 __all__ = [
     "RobustAnalysis",
     "WorstCase",
+    "analysis_model",
     "check_stable",
     "closed_loop",
     "robust_analysis",
@@ -126,6 +128,33 @@ def _sub(N, rows: slice, cols: slice) -> control.StateSpace:
     return control.ss(N.A, N.B[:, cols], N.C[rows, :], N.D[rows, cols], N.dt)
 
 
+def analysis_model(N, blocks, perf_shape, caller: str):
+    """``(N, blocks, perf_shape)`` checked: N a StateSpace, blocks a BlockStructure.
+
+    A :class:`~robustctl.plant.GeneralizedPlant` closed loop (no control channels) brings its
+    blocks and performance shape; any also passed must agree with them.
+    """
+    if isinstance(N, GeneralizedPlant):
+        if N.nmeas or N.ncon:
+            raise DimensionError(
+                f"{caller}: N still has control channels (nmeas = {N.nmeas}, ncon = {N.ncon}); "
+                "analyse the closed loop N.close(K)")
+        if N.blocks is None:
+            raise DimensionError(f"{caller}: the GeneralizedPlant N has no uncertainty blocks; "
+                                 "give GeneralizedPlant(..., blocks=...)")
+        if blocks is not None and as_structure(blocks) != N.blocks:
+            raise DimensionError(f"{caller}: blocks {blocks!r} contradict N's {N.blocks!r}; "
+                                 "pass N alone")
+        if perf_shape is not None and _perf(perf_shape) != N.perf_shape:
+            raise DimensionError(f"{caller}: perf_shape {perf_shape!r} contradicts N's "
+                                 f"{N.perf_shape}; pass N alone")
+        return closed_loop(N.P), N.blocks, N.perf_shape
+    if blocks is None or perf_shape is None:
+        raise DimensionError(f"{caller}: blocks and perf_shape are needed with a StateSpace N "
+                             "(or pass a GeneralizedPlant closed loop, P.close(K))")
+    return closed_loop(N), as_structure(blocks), perf_shape
+
+
 def closed_loop(N) -> control.StateSpace:
     """``N`` as a StateSpace after the type and finiteness checks (before any conversion)."""
     if not isinstance(N, control.StateSpace | control.TransferFunction):
@@ -192,8 +221,8 @@ def _statements(rs: MuResult, nperf: MuResult, rp: MuResult) -> tuple[str, ...]:
 
 def robust_analysis(
     N,
-    blocks,
-    perf_shape,
+    blocks=None,
+    perf_shape=None,
     omega=None,
     *,
     uncertain=None,
@@ -205,12 +234,15 @@ def robust_analysis(
 
     Parameters
     ----------
-    N : StateSpace
-        Closed loop with inputs ``(u_Δ, w)`` and outputs ``(y_Δ, z)``; must be stable.
-    blocks : BlockStructure or list of block tuples
-        The uncertainty blocks only; named blocks give named worst-case values.
-    perf_shape : (rows, cols)
-        The performance block Δp: ``rows = dim w``, ``cols = dim z``.
+    N : GeneralizedPlant or StateSpace
+        Closed loop with inputs ``(u_Δ, w)`` and outputs ``(y_Δ, z)``; must be stable. A
+        :class:`~robustctl.plant.GeneralizedPlant` (e.g. ``P.close(K)``) brings the blocks and
+        the performance shape.
+    blocks : BlockStructure or list of block tuples, optional
+        The uncertainty blocks only; named blocks give named worst-case values. Needed with a
+        StateSpace.
+    perf_shape : (rows, cols), optional
+        The performance block Δp: ``rows = dim w``, ``cols = dim z``. Needed with a StateSpace.
     omega : array_like, optional
         Frequency grid [rad/s]: a non-empty 1-D array of finite values ``>= 0`` (default: 200
         log-spaced points around N's poles).
@@ -243,8 +275,7 @@ def robust_analysis(
     >>> round(ra.rp.peak_upper, 4), round(ra.rp.peak_lower, 4)  # rank one: 0.5 + 0.2
     (0.7, 0.7)
     """
-    bs = as_structure(blocks)
-    N = closed_loop(N)
+    N, bs, perf_shape = analysis_model(N, blocks, perf_shape, "robust_analysis")
     omega = None if omega is None else frequencies("omega", omega)
     n_y, n_u = split_channels(N, bs, perf_shape)
     rows, cols = _perf(perf_shape)

@@ -24,8 +24,7 @@ from ..blocks import BlockStructure
 from . import lower as _lower
 from . import upper as _upper
 from ._layout import layout_of
-from .bounds import as_structure
-from .robust import _perf, _sub, check_stable, closed_loop, split_channels
+from .robust import _perf, _sub, analysis_model, check_stable, split_channels
 from .sweep import _data, mussv
 
 __all__ = ["WorstCaseGainCurve", "worst_case_gain_curve"]
@@ -104,8 +103,8 @@ def _bisect(layout, R, alpha, n_u, lo, rtol, cap):
 
 def worst_case_gain_curve(
     N,
-    blocks,
-    perf_shape,
+    blocks=None,
+    perf_shape=None,
     omega=None,
     *,
     levels=None,
@@ -118,12 +117,13 @@ def worst_case_gain_curve(
 
     Parameters
     ----------
-    N : StateSpace
-        Stable closed loop, inputs ``(u_Δ, w)``, outputs ``(y_Δ, z)`` (as :func:`robust_analysis`).
-    blocks : BlockStructure or list of block tuples
-        The uncertainty blocks only.
-    perf_shape : (rows, cols)
-        The performance block (dim w, dim z).
+    N : GeneralizedPlant or StateSpace
+        Stable closed loop, inputs ``(u_Δ, w)``, outputs ``(y_Δ, z)`` (as :func:`robust_analysis`;
+        a GeneralizedPlant brings the blocks and performance shape).
+    blocks : BlockStructure or list of block tuples, optional
+        The uncertainty blocks only (needed with a StateSpace).
+    perf_shape : (rows, cols), optional
+        The performance block (dim w, dim z) (needed with a StateSpace).
     omega : array_like, optional
         Frequency grid [rad/s]: a non-empty 1-D array of finite values ``>= 0``.
     levels : array_like, optional
@@ -160,8 +160,7 @@ def worst_case_gain_curve(
     >>> [round(float(g), 3) for g in c.lower]  # reached by δ = α
     [0.2, 0.4]
     """
-    bs = as_structure(blocks)
-    N = closed_loop(N)
+    N, bs, perf_shape = analysis_model(N, blocks, perf_shape, "worst_case_gain_curve")
     omega = None if omega is None else frequencies("omega", omega)
     n_y, n_u = split_channels(N, bs, perf_shape)
     rows, cols = _perf(perf_shape)

@@ -30,9 +30,9 @@ import numpy as np
 import scipy.linalg as sla
 
 from .._balance import balance_matrices
-from .assumptions import Partition
+from ..plant import Partition
 
-__all__ = ["NormalizedPlant", "gamma_feasible", "normalize"]
+__all__ = ["RiccatiTest", "gamma_feasible", "normalize"]
 
 _AXIS = 100.0  # |Re λ| below _AXIS times λ's first-order error bound: possibly imaginary ...
 _AXIS_ABS = 1e-9  # ... unless |Re λ| > _AXIS_ABS ‖H‖ (balanced H)
@@ -66,22 +66,18 @@ class _Hamiltonian:
 
 
 @dataclass(frozen=True)
-class NormalizedPlant:
-    """``(A, B1, B2, C1, C2, D11)`` with ``D12 = [0; I]`` and ``D21 = [0, I]``, balanced, with
-    the Parrott bound (condition 1) and the γ-independent parts of both Hamiltonians."""
+class RiccatiTest:
+    """The γ-independent data of the test on a normalized plant (``D12 = [0; I]``,
+    ``D21 = [0, I]``, :func:`normalize`): the Parrott bound (condition 1) and the γ-independent
+    parts of both Hamiltonians."""
 
-    A: np.ndarray
-    B1: np.ndarray
-    B2: np.ndarray
-    C1: np.ndarray
-    C2: np.ndarray
-    D11: np.ndarray
     parrott: float
     ham_x: _Hamiltonian
     ham_y: _Hamiltonian
 
     @classmethod
-    def build(cls, A, B1, B2, C1, C2, D11) -> NormalizedPlant:
+    def build(cls, plant: Partition) -> RiccatiTest:
+        A, B1, B2, C1, C2, D11 = plant.A, plant.B1, plant.B2, plant.C1, plant.C2, plant.D11
         p1, m1 = D11.shape
         m2, p2 = B2.shape[1], C2.shape[0]
         top, left = D11[: p1 - m2], D11[:, : m1 - p2]
@@ -90,11 +86,15 @@ class NormalizedPlant:
         Ddot1 = np.vstack([D11, np.hstack([np.zeros((p2, m1 - p2)), np.eye(p2)])])
         ham_x = _Hamiltonian.build(A, np.hstack([B1, B2]), C1, D1dot, m1)
         ham_y = _Hamiltonian.build(A.T, np.hstack([C1.T, C2.T]), B1.T, Ddot1.T, p1)
-        return cls(A, B1, B2, C1, C2, D11, parrott, ham_x, ham_y)
+        return cls(parrott, ham_x, ham_y)
 
 
-def normalize(part: Partition) -> NormalizedPlant:
-    """Scale and rotate the channels so that ``D12 = [0; I]`` and ``D21 = [0, I]`` (needs A2)."""
+def normalize(part: Partition) -> Partition:
+    """Scale and rotate the channels so that ``D12 = [0; I]`` and ``D21 = [0, I]`` (needs A2).
+
+    The states are balanced too (TB01ID): plants with widely spread time constants need it for
+    the sign tests. ``D22`` is dropped (zero): it does not affect feasibility.
+    """
     m2, p2 = part.B2.shape[1], part.C2.shape[0]
     U, s, Vt = np.linalg.svd(part.D12)
     theta = np.vstack([U[:, m2:].T, U[:, :m2].T])  # rotates z: theta @ D12 = [0; diag(s) Vt]
@@ -102,11 +102,13 @@ def normalize(part: Partition) -> NormalizedPlant:
     U2, s2, Vt2 = np.linalg.svd(part.D21)
     psi = np.hstack([Vt2[p2:].T, Vt2[:p2].T])  # rotates w: D21 @ psi = [0, U2 diag(s2)]
     y_map = (U2 / s2).T  # y_new = y_map @ y
-    # balanced (TB01ID): plants with widely spread time constants need it for the sign tests
     A, B, C = balance_matrices(part.A, np.hstack([part.B1 @ psi, part.B2 @ u_map]),
-                       np.vstack([theta @ part.C1, y_map @ part.C2]))
+                               np.vstack([theta @ part.C1, y_map @ part.C2]))
     m1, p1 = part.B1.shape[1], part.C1.shape[0]
-    return NormalizedPlant.build(A, B[:, :m1], B[:, m1:], C[:p1], C[p1:], theta @ part.D11 @ psi)
+    D12 = np.vstack([np.zeros((p1 - m2, m2)), np.eye(m2)])
+    D21 = np.hstack([np.zeros((p2, m1 - p2)), np.eye(p2)])
+    return Partition(A, B[:, :m1], B[:, m1:], C[:p1], C[p1:], theta @ part.D11 @ psi, D12, D21,
+                     np.zeros((p2, m2)))
 
 
 def _symplectic_balance(H: np.ndarray) -> np.ndarray:
@@ -174,7 +176,7 @@ def _psd(X: np.ndarray) -> bool:
     return bool(w.min() >= -_PSD * max(1.0, float(np.abs(w).max())))
 
 
-def gamma_feasible(plant: NormalizedPlant, gamma: float) -> bool:
+def gamma_feasible(plant: RiccatiTest, gamma: float) -> bool:
     """True when some internally stabilising controller achieves ``‖F_l(P, K)‖∞ < gamma``."""
     if gamma <= plant.parrott * (1.0 + 1e-12):
         return False
