@@ -15,8 +15,8 @@ import time
 import warnings
 
 import control as ct
+from threadpoolctl import threadpool_limits
 
-from robustctl._threads import single_blas_thread
 from robustctl.hinf import mixsyn, performance_weight
 
 
@@ -51,7 +51,7 @@ def main(argv=None) -> int:
             warnings.filterwarnings("ignore", category=FutureWarning)
             t_ours, ours = _median_time(lambda G=G, W1=W1: mixsyn(G, W1, 1.0), args.repeat)
             t_base, base = _median_time(lambda G=G, W1=W1: ct.mixsyn(G, W1, wu), args.repeat)
-            with single_blas_thread():
+            with threadpool_limits(limits=1, user_api="blas"):
                 t_one, _ = _median_time(lambda G=G, W1=W1: ct.mixsyn(G, W1, wu), args.repeat)
         g_ours, g_base = ours.gamma, base[2][0]
         print(f"{name:24s} {g_ours:12.6f} {g_base:12.6f} {abs(g_ours - g_base) / g_base:9.1e} "

@@ -20,7 +20,7 @@ import control as ct
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from plants.bosch_scara.sections.lpv import _box
+from plants.bosch_scara.designs import lpv_box_plants
 from robustctl.errors import RobustCtlError
 from robustctl.lpv import PolytopicSystem, lpv_gamma_opt, lpv_hinfsyn, quadratic_hinf
 
@@ -65,8 +65,8 @@ def benign() -> None:
 
 def main() -> int:
     benign()
-    _, gen = _box(SCALE)
-    _, full = _box(1.0)
+    _, gen = lpv_box_plants(SCALE)
+    _, full = lpv_box_plants(1.0)
     rows = {}
     with threadpool_limits(1):
         for solver in ("CLARABEL", "SCS"):

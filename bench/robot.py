@@ -10,8 +10,8 @@ import argparse
 import time
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
-from robustctl._threads import single_blas_thread
 from robustctl.robot import presets
 
 
@@ -22,7 +22,7 @@ def main(argv: list[str] | None = None) -> int:
     robot = presets.puma560()
     lo, hi = robot.joint_limits()
     Q = np.random.default_rng(0).uniform(lo, hi, size=(args.poses, robot.n))
-    with single_blas_thread():
+    with threadpool_limits(limits=1, user_api="blas"):
         robot.inertia(Q[:10])  # warm-up
         t0 = time.perf_counter()
         batched = robot.inertia(Q)

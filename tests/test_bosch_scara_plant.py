@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import control
@@ -10,7 +9,6 @@ import numpy as np
 import pytest
 
 from plants import bosch_scara
-from plants.bosch_scara.model import _system_matrix
 from robustctl.errors import RobotModelError, UncertaintyError
 
 # 200 points from 0.01 rad/s to 1000 rad/s (one decade beyond the torsional mode and the current
@@ -128,11 +126,10 @@ def test_physical_sanity(joint):
 
 def test_energy_is_conserved_without_damping():
     """With Fv = FvL = Ds = 0, ½(J_L θ̇_L² + Ks x3² + J_m θ̇_m²) is constant: Q A_mech is skew."""
-    p = bosch_scara.parameters(1)
-    p = {**p, "Fv": dataclasses.replace(p["Fv"], value=0.0)}
+    undamped = {"Fv": 0.0, "Ds": 0.0}
+    p = bosch_scara.parameters(1, overrides=undamped)
     jl, ks = 9.0, p["Ks"].value
-    H = _system_matrix(p, 1 / jl, 0.0, ks).nominal
-    A_mech = H[:4, :4]
+    A_mech = bosch_scara.joint_model(1, JL=jl, FvL=0.0, overrides=undamped).A[:4, :4]
     Q = np.diag([0.0, jl, ks, p["Jm"].value])
     np.testing.assert_allclose(Q @ A_mech + A_mech.T @ Q, 0.0, atol=1e-9)
 

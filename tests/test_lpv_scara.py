@@ -7,7 +7,12 @@ import numpy as np
 import pytest
 
 from plants.bosch_scara import joint_model, lpv_joint_model
-from plants.bosch_scara.sections.lpv import WEIGHTS, _box, generalized_plant, spiral
+from plants.bosch_scara.designs import (
+    LPV_WEIGHTS,
+    lpv_box_plants,
+    lpv_generalized_plant,
+    lpv_spiral,
+)
 from robustctl.errors import SolverError
 from robustctl.hinf import performance_weight
 from robustctl.lpv import PolytopicSystem, lpv_gamma_opt, lpv_hinfsyn, quadratic_hinf
@@ -17,8 +22,8 @@ from robustctl.norms import hinf_norm
 
 def test_generalized_plant_matches_block_algebra():
     G = joint_model(1, JL=9.0, FvL=90.0)
-    P = generalized_plant(G)
-    Wp = performance_weight(WEIGHTS["M"], WEIGHTS["wc"], WEIGHTS["A"])
+    P = lpv_generalized_plant(G)
+    Wp = performance_weight(LPV_WEIGHTS["M"], LPV_WEIGHTS["wc"], LPV_WEIGHTS["A"])
     for w in (0.1, 3.0, 90.0):
         s = 1j * w
         g = G(s)  # 1 x 2: (u, tau_LD) -> theta_L
@@ -26,7 +31,7 @@ def test_generalized_plant_matches_block_algebra():
         # rows (e_p, e_u, y), columns (r, tau_LD, u): e = r - theta_L
         expect = np.array([
             [wp, -wp * g[0, 1], -wp * g[0, 0]],
-            [0.0, 0.0, WEIGHTS["Wu"]],
+            [0.0, 0.0, LPV_WEIGHTS["Wu"]],
             [1.0, -g[0, 1], -g[0, 0]],
         ])
         np.testing.assert_allclose(P(s), expect, rtol=1e-9, atol=1e-12)
@@ -34,7 +39,7 @@ def test_generalized_plant_matches_block_algebra():
 
 def test_spiral_is_eq_137_in_the_box():
     psys = lpv_joint_model(1)
-    p = spiral(psys.centre, psys.halfwidth)
+    p = lpv_spiral(psys.centre, psys.halfwidth)
     np.testing.assert_allclose(p(0.0), psys.centre + psys.halfwidth * np.array([1.0, 0.0]))
     for t in np.linspace(0.0, 1.0, 101):
         q = (p(t) - psys.centre) / psys.halfwidth
@@ -43,12 +48,12 @@ def test_spiral_is_eq_137_in_the_box():
 
 
 def test_reduced_box_design_and_full_box_gamma():
-    _, gen = _box(0.35)
+    _, gen = lpv_box_plants(0.35)
     res = lpv_hinfsyn(gen, 1, 1)
     centre = gen.centre
     # an LPV design cannot beat the frozen optimum at any point of its box (SB10AD, centre plant)
-    g_centre = ct.hinfsyn(generalized_plant(joint_model(1, JL=1 / centre[0],
-                                                        FvL=centre[1] / centre[0])), 1, 1)[2]
+    g_centre = ct.hinfsyn(lpv_generalized_plant(joint_model(1, JL=1 / centre[0],
+                                                            FvL=centre[1] / centre[0])), 1, 1)[2]
     assert res.gamma_opt >= g_centre * (1 - 1e-3)
     for p in gen.params:
         cl = res.closed_loop_at(p)
@@ -56,7 +61,7 @@ def test_reduced_box_design_and_full_box_gamma():
         assert hinf_norm(cl).value <= res.gamma * (1 + 1e-3)
     assert quadratic_hinf(res.closed_loop_polytope())[0] <= res.gamma * (1 + 1e-3)
     # the study's finding: over the full box the quadratic optimum is orders of magnitude worse
-    assert lpv_gamma_opt(_box(1.0)[1], 1, 1) > 100 * res.gamma_opt
+    assert lpv_gamma_opt(lpv_box_plants(1.0)[1], 1, 1) > 100 * res.gamma_opt
 
 
 def test_a_posteriori_certified_gamma():

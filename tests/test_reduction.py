@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
+from plants.bosch_scara.designs import thesis_reduced_controller
 from robustctl.errors import DimensionError
 from robustctl.reduction import (
     Reduction,
@@ -185,23 +186,6 @@ def test_balanced_truncation_random_stable(n, m, p, seed):
         ref = freqresp(ct.ss(Ar, Br, Cr, G.D))
         scale = np.max(np.abs(ref))
         assert np.max(np.abs(freqresp(Gr) - ref)) <= 1e-8 * scale
-
-
-def thesis_reduced_controller() -> ct.StateSpace:
-    """The 4th-order reduced μ controller printed in the thesis (§4.6.5: Ak, Bk, Ck, Dk)."""
-    Ak = 1e7 * np.array(
-        [
-            [-1.10885243042, -0.20413296615, -0.00661216668, 0.00001181105],
-            [0, -0.01072683827, -0.00000616026, 0.00000087279],
-            [0, 0, -0.00008493253, 0.00000009118],
-            [0, 0, 0, -0.00000000012],
-        ]
-    )
-    Bk = 1e3 * np.array(
-        [[2.523918720864480], [0.173155981648059], [0.016190561288115], [-8.4889826165e-5]]
-    )
-    Ck = 1e3 * np.array([[2.51310707644, -0.29103575422, -0.00129673347, -0.00008032023]])
-    return ct.ss(Ak, Bk, Ck, [[0.00567015468]])
 
 
 @pytest.mark.parametrize("method", [balanced_truncation, hankel_norm_approx])

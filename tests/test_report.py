@@ -219,7 +219,73 @@ def test_report_definition_is_validated():
         Report("r", "R", [("a", "a.b")])
     with pytest.raises(RobustCtlError, match="duplicate section ids"):
         Report("r", "R", [("a", "m:f"), ("a", "m:g")])
+    with pytest.raises(RobustCtlError, match=r"context 'm\.f' must be 'package\.module:callable'"):
+        Report("r", "R", [("a", "m:f")], context="m.f")
     assert Report("r", "R", [["a", "m:f"]]).sections == (("a", "m:f"),)
+    assert Report("r", "R", [("a", "m:f")]).new_context() is None
+
+
+@pytest.fixture
+def context_sections(monkeypatch):
+    """Sections that record the context they get, one that takes none, and a counting factory."""
+    module = types.ModuleType("fake_context_sections")
+    module.made, module.seen = [], []
+
+    def factory():
+        module.made.append(object())
+        return module.made[-1]
+
+    def failing_factory():
+        raise MemoryError("no room for the cache")
+
+    def user(*, quick=False, verbose=True, context=None):
+        module.seen.append(context)
+        return SectionResult("User", "Takes the context.", numbers={"quick": quick})
+
+    def plain(*, quick=False, verbose=True):
+        return SectionResult("Plain", "Takes no context.")
+
+    for fn in (factory, failing_factory, user, plain):
+        setattr(module, fn.__name__, fn)
+    monkeypatch.setitem(sys.modules, module.__name__, module)
+    return module
+
+
+def _context_report(mod, factory: str = "factory") -> Report:
+    name = mod.__name__
+    sections = [("first", f"{name}:user"), ("plain", f"{name}:plain"), ("second", f"{name}:user")]
+    return Report("ctx", "Context", sections, context=f"{name}:{factory}")
+
+
+def test_one_context_per_build_goes_to_the_sections_that_take_it(tmp_path, context_sections):
+    mod = context_sections
+    report = _context_report(mod)
+    report.build(tmp_path / "a", quick=True, verbose=False)
+    assert len(mod.made) == 1 and mod.seen == [mod.made[0], mod.made[0]]
+    # a section without the keyword runs as before: the build did not fail on it
+    results = json.loads((tmp_path / "a" / "results.json").read_text(encoding="utf-8"))
+    assert list(results["sections"]) == ["first", "plain", "second"]
+    report.build(tmp_path / "b", verbose=False)  # the next build shares nothing with this one
+    assert len(mod.made) == 2 and mod.seen[2:] == [mod.made[1], mod.made[1]]
+    assert mod.made[0] is not mod.made[1]
+
+
+def test_a_section_run_alone_gets_no_context_unless_given(context_sections):
+    mod = context_sections
+    report = _context_report(mod)
+    report.run_section("first", quick=True, verbose=False)
+    given = report.new_context()
+    report.run_section("second", quick=True, verbose=False, context=given)
+    assert mod.seen == [None, given]
+    assert report.run_section("plain", quick=True, verbose=False, context=given).title == "Plain"
+
+
+def test_a_failing_context_factory_is_named_and_leaves_no_folder(tmp_path, context_sections):
+    report = _context_report(context_sections, "failing_factory")
+    with pytest.raises(RobustCtlError, match="context 'fake_context_sections:failing_factory' "
+                                             "failed: MemoryError: no room for the cache"):
+        report.build(tmp_path / "demo", verbose=False)
+    assert context_sections.seen == [] and list(tmp_path.iterdir()) == []
 
 
 def test_markdown_subset_escapes_and_renders_blocks():

@@ -8,6 +8,7 @@
 
 from __future__ import annotations
 
+from ._plant import add_prefilter
 from .analysis import quadratic_hinf
 from .polytope import AffineCheck, PolytopicSystem, box_corners, system_matrix
 from .result import LPVResult
@@ -19,6 +20,7 @@ __all__ = [
     "LPVResult",
     "PolytopicSystem",
     "TrackingMetrics",
+    "add_prefilter",
     "box_corners",
     "frozen_step_responses",
     "lpv_gamma_opt",

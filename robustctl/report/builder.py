@@ -4,13 +4,16 @@
 package registers under the entry-point group ``robustctl.reports``. :meth:`Report.build` runs
 every section (progress and wall time per section on stderr), writes ``figures/*.png``,
 ``results.json``, ``report.md`` and ``index.html`` in a temporary folder and renames it into place
-only when everything succeeded.
+only when everything succeeded. A report may name a ``context`` factory: one context per build is
+handed to every section that takes a ``context`` keyword, so that sections share what they compute
+(e.g. a cache of designs).
 """
 
 from __future__ import annotations
 
 import datetime as _dt
 import importlib
+import inspect
 import json
 import platform
 import re
@@ -74,22 +77,34 @@ class Report:
         Heading of the rendered report.
     sections : sequence of (str, str)
         ``(section_id, "module:function")`` in display order; the function is
-        ``run(*, quick=False, verbose=True) -> SectionResult``. Modules are imported only when the
-        report is built.
+        ``run(*, quick=False, verbose=True) -> SectionResult``, optionally with a third keyword
+        ``context=None`` (see below). Modules are imported only when the report is built.
     description : str
         Markdown introduction shown before the first section.
+    context : str, optional
+        ``"module:callable"``: a factory called with no arguments once per :meth:`build`, before
+        the first section. Its product is passed as ``context=`` to every section whose ``run``
+        has a ``context`` parameter, so that sections share what they compute within a build
+        (e.g. a cache of designs that several sections analyse). Such a section must still run
+        alone: :meth:`run_section` without a context, a design script or a test calls it
+        without ``context``, and it then makes its own. Default: no context.
 
     Examples
     --------
     >>> report = Report("demo", "Demo", [("core", "mypkg.sections.core:run")])
     >>> report.section_ids
     ('core',)
+    >>> shared = Report("demo", "Demo", [("core", "mypkg.sections.core:run")],
+    ...                 context="mypkg.designs:Designs")
+    >>> shared.context
+    'mypkg.designs:Designs'
     """
 
     name: str
     title: str
     sections: Sequence[tuple[str, str]]
     description: str = ""
+    context: str | None = None
 
     def __post_init__(self) -> None:
         pairs = tuple((str(sid), str(target)) for sid, target in self.sections)
@@ -99,7 +114,7 @@ class Report:
                     f"Report {self.name!r}: section id {sid!r} must start with a letter and use "
                     "only letters, digits, '_' and '-'"
                 )
-            if target.count(":") != 1 or not all(target.split(":")):
+            if not _is_target(target):
                 raise RobustCtlError(
                     f"Report {self.name!r}: section {sid!r} target {target!r} must be "
                     "'package.module:function'"
@@ -107,6 +122,10 @@ class Report:
         ids = [sid for sid, _ in pairs]
         if len(set(ids)) != len(ids):
             raise RobustCtlError(f"Report {self.name!r}: duplicate section ids in {ids}")
+        if self.context is not None and not _is_target(str(self.context)):
+            raise RobustCtlError(
+                f"Report {self.name!r}: context {self.context!r} must be 'package.module:callable'"
+            )
         object.__setattr__(self, "sections", pairs)
 
     @property
@@ -123,11 +142,39 @@ class Report:
         except Exception as exc:  # an import error is a failure of this section, named as such
             raise SectionFailed(section_id, exc) from exc
 
-    def run_section(self, section_id: str, *, quick: bool, verbose: bool) -> SectionResult:
-        """Run one section and check what it returned."""
+    def new_context(self) -> Any:
+        """A fresh product of the ``context`` factory (``None`` when the report names none).
+
+        Raises
+        ------
+        RobustCtlError
+            The factory cannot be imported or raised.
+        """
+        if self.context is None:
+            return None
+        module_name, _, attr = self.context.partition(":")
+        try:
+            return getattr(importlib.import_module(module_name), attr)()
+        except Exception as exc:  # no section is to blame: the report's own definition failed
+            raise RobustCtlError(
+                f"Report {self.name!r}: context {self.context!r} failed: "
+                f"{type(exc).__name__}: {exc}"
+            ) from exc
+
+    def run_section(
+        self, section_id: str, *, quick: bool, verbose: bool, context: Any = None
+    ) -> SectionResult:
+        """Run one section and check what it returned.
+
+        ``context`` (a product of :meth:`new_context`) is passed on only to a section whose
+        ``run`` takes a ``context`` keyword; with ``None`` the section runs alone.
+        """
         run = self.load(section_id)
         try:
-            return check_section_result(run(quick=quick, verbose=verbose), section_id)
+            options: dict[str, Any] = {"quick": quick, "verbose": verbose}
+            if context is not None and "context" in inspect.signature(run).parameters:
+                options["context"] = context
+            return check_section_result(run(**options), section_id)
         except Exception as exc:
             raise SectionFailed(section_id, exc) from exc
 
@@ -143,17 +190,20 @@ class Report:
             ``force`` is false (checked before any section runs, and again before the move).
         SectionFailed
             A section failed; nothing is left at ``out`` (a previous report there is kept).
+        RobustCtlError
+            The ``context`` factory failed (before any section runs).
         """
         out = Path(out)
         self._check_out(out, force)
         start = time.perf_counter()
         times: dict[str, float] = {}
         with staged_folder(out) as tmp:
+            context = self.new_context()  # one per build: shared by its sections only
             records, summaries = [], {}
             for index, sid in enumerate(self.section_ids, 1):
                 counter = f"[{index}/{len(self.sections)}]"
                 record, summary = self._build_section(
-                    sid, tmp, quick=quick, verbose=verbose, counter=counter
+                    sid, tmp, quick=quick, verbose=verbose, counter=counter, context=context
                 )
                 records.append(record)
                 summaries[sid] = summary
@@ -171,12 +221,12 @@ class Report:
         check_target(out, previous=previous, force=force, what="robustctl report")
 
     def _build_section(
-        self, sid: str, tmp: Path, *, quick: bool, verbose: bool, counter: str
+        self, sid: str, tmp: Path, *, quick: bool, verbose: bool, counter: str, context: Any
     ) -> tuple[dict[str, Any], str]:
         if verbose:
             _progress(f"{counter} {sid} ...")
         t0 = time.perf_counter()
-        result = self.run_section(sid, quick=quick, verbose=verbose)
+        result = self.run_section(sid, quick=quick, verbose=verbose, context=context)
         elapsed = time.perf_counter() - t0
         try:
             figures = save_figures(result, tmp / "figures", prefix=f"{sid}-")
@@ -222,6 +272,10 @@ class Report:
         )
         (tmp / "report.md").write_text(render_markdown(results), encoding="utf-8")
         (tmp / "index.html").write_text(render_html(results, tmp / "figures"), encoding="utf-8")
+
+
+def _is_target(target: str) -> bool:
+    return target.count(":") == 1 and all(target.split(":"))
 
 
 def package_versions(names: Sequence[str] = VERSIONED_PACKAGES) -> dict[str, str | None]:

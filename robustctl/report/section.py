@@ -1,8 +1,10 @@
 """What one section of a design study returns.
 
-A section is a function ``run(*, quick: bool = False, verbose: bool = True) -> SectionResult``.
-It computes, makes its figures (matplotlib Figures, never shown) and returns every number it
-computed, plus the comparisons of our numbers with a reference (e.g. the thesis's printed values).
+A section is a function ``run(*, quick: bool = False, verbose: bool = True) -> SectionResult``,
+optionally with a ``context=None`` keyword through which a report build shares one object among
+its sections (:class:`~robustctl.report.builder.Report`'s ``context``). It computes, makes its
+figures (matplotlib Figures, never shown) and returns every number it computed, plus the
+comparisons of our numbers with a reference (e.g. the thesis's printed values).
 """
 
 from __future__ import annotations

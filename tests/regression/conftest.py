@@ -37,8 +37,8 @@ def quick_report(tmp_path_factory) -> QuickReport:
     cache: dict[str, SectionResult] = {}
     original = Report.run_section
 
-    def recording(self, section_id, *, quick, verbose):
-        cache[section_id] = original(self, section_id, quick=quick, verbose=verbose)
+    def recording(self, section_id, **options):  # quick, verbose and the build's context
+        cache[section_id] = original(self, section_id, **options)
         return cache[section_id]
 
     start = time.perf_counter()

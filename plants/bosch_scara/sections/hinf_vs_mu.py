@@ -2,7 +2,7 @@
 
 The H∞ controller of thesis §4.6.2 (:func:`plants.bosch_scara.problems.robust_hinf_design`, the
 thesis's unscaled formulation) and the D-K μ controller of §4.6.3
-(:func:`plants.bosch_scara.sections.mu_synthesis.mu_controller`) on the same generalized plant:
+(:func:`plants.bosch_scara.designs.mu_controller`) on the same generalized plant:
 controller and closed-loop frequency responses, robust stability, nominal and robust performance
 (mixed μ), the worst-case performance as the uncertainty grows, and time responses (thesis
 Figs. 4.33–4.38).
@@ -13,8 +13,8 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from plants.bosch_scara.problems import Design, robust_hinf_design
-from plants.bosch_scara.sections.mu_synthesis import MuDesign, mu_controller, perturbed_family
+from plants.bosch_scara.designs import Designs, MuDesign, perturbed_family
+from plants.bosch_scara.problems import Design
 from robustctl.lft import lft_lower
 from robustctl.metrics import step_metrics
 from robustctl.mu import RobustAnalysis, robust_analysis, worst_case_gain_curve
@@ -236,10 +236,16 @@ def _verdict(h: dict, m: dict) -> str:
     return f"The μ controller {rp}; {rs}; {deg}. For the μ controller, {rp1}."
 
 
-def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
-    """Compare the H∞ and μ controllers of joint 1 (thesis Figs. 4.33–4.38)."""
-    mu = mu_controller(quick, verbose=verbose)
-    hinf = robust_hinf_design()
+def run(
+    *, quick: bool = False, verbose: bool = True, context: Designs | None = None
+) -> SectionResult:
+    """Compare the H∞ and μ controllers of joint 1 (thesis Figs. 4.33–4.38).
+
+    ``context``: the build's :class:`~plants.bosch_scara.designs.Designs` (default: a new one).
+    """
+    study = Designs() if context is None else context
+    mu = study.mu(quick=quick, verbose=verbose)
+    hinf = study.robust_hinf()
     analyses = _analyses(mu, hinf)
     controllers = {"H∞": hinf.K, "μ": mu.K}
     _log(verbose, "worst-case gain curves")

@@ -26,14 +26,12 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from plants.bosch_scara import joint_model, lpv_joint_model, parameters
+from plants.bosch_scara.designs import Designs, lpv_generalized_plant
 from plants.bosch_scara.problems import (
-    mixsyn_design,
     mixsyn_weight,
-    robust_hinf_design,
     robust_problem,
     robust_weights,
 )
-from plants.bosch_scara.sections.lpv import generalized_plant
 from robustctl.dk import musyn
 from robustctl.lft import lft_lower
 from robustctl.lpv import PolytopicSystem
@@ -110,9 +108,9 @@ def open_loop(overrides) -> dict:
     }
 
 
-def _mixsyn(overrides) -> tuple[dict, dict]:
+def _mixsyn(overrides, study: Designs) -> tuple[dict, dict]:
     """Numbers and designs of §4.6.1 designs 1 and 2."""
-    designs = {n: mixsyn_design(n, overrides=overrides) for n in (1, 2)}
+    designs = {n: study.mixsyn(n, overrides=overrides) for n in (1, 2)}
     nums = {
         f"mixsyn{n}": {
             "gamma": d.hinf.gamma,
@@ -128,9 +126,9 @@ def _mixsyn(overrides) -> tuple[dict, dict]:
     return nums, designs
 
 
-def _robust(overrides, omega) -> tuple[dict, object]:
+def _robust(overrides, omega, study: Designs) -> tuple[dict, object]:
     """γ of the §4.6.2 H∞ design and the RS/NP/RP peaks of its closed loop."""
-    design = robust_hinf_design(1, overrides=overrides)
+    design = study.robust_hinf(overrides=overrides)
     prob = robust_problem(1, overrides=overrides)
     N = lft_lower(prob.P, design.K)
     ra = robust_analysis(N, prob.blocks, prob.perf_shape, omega, uncertain=prob.uncertain)
@@ -177,22 +175,31 @@ def _dk(overrides, omega, max_iter: int, omega_check=None) -> dict:
 def _lpv(overrides) -> dict:
     """Quadratic γ* over the full SPEC box and at its centre (the LPV section's plant)."""
     full = lpv_joint_model(1, overrides=overrides)
-    gen = PolytopicSystem([generalized_plant(v) for v in full.vertices], full.params, full.names)
+    gen = PolytopicSystem([lpv_generalized_plant(v) for v in full.vertices], full.params,
+                          full.names)
     c = full.centre
     centre_plant = joint_model(1, JL=1 / c[0], FvL=c[1] / c[0], overrides=overrides)
-    centre = PolytopicSystem([generalized_plant(centre_plant)], [c], full.names)
+    centre = PolytopicSystem([lpv_generalized_plant(centre_plant)], [c], full.names)
     return {"gamma_opt_full_box": lpv_gamma_opt(gen, 1, 1),
             "gamma_opt_centre": lpv_gamma_opt(centre, 1, 1)}
 
 
-def case_numbers(case: str, *, quick: bool = False, verbose: bool = False) -> tuple[dict, dict]:
-    """Every number of one case (``"printed"`` or ``"suspected"``) and the objects to plot."""
+def case_numbers(
+    case: str, *, quick: bool = False, verbose: bool = False, study: Designs | None = None
+) -> tuple[dict, dict]:
+    """Every number of one case (``"printed"`` or ``"suspected"``) and the objects to plot.
+
+    The H∞ designs come from ``study`` (default: a new
+    :class:`~plants.bosch_scara.designs.Designs`), so the printed case reuses the other
+    sections' designs within a build.
+    """
     overrides, cfg = CASES[case], _settings(quick)
+    study = Designs() if study is None else study
     t0 = time.perf_counter()
     nums = {"open_loop": open_loop(overrides)}
-    mix, designs = _mixsyn(overrides)
+    mix, mixsyn = _mixsyn(overrides, study)
     nums.update(mix)
-    nums["robust"], ra = _robust(overrides, cfg["mu_omega"])
+    nums["robust"], ra = _robust(overrides, cfg["mu_omega"], study)
     nums["dk"] = _dk(overrides, cfg["dk_omega"], cfg["dk_max_iter"],
                      cfg["mu_omega"] if cfg["dk_recheck"] else None)
     nums["lpv"] = _lpv(overrides)
@@ -201,7 +208,7 @@ def case_numbers(case: str, *, quick: bool = False, verbose: bool = False) -> tu
                   f"gamma {nums['robust']['gamma']:.4g}, mu_RP {nums['robust']['mu_rp']:.4g}, "
                   f"D-K mu_RP {nums['dk']['mu_rp']:.4g}, LPV gamma* "
                   f"{nums['lpv']['gamma_opt_full_box']:.4g} ({nums['seconds']:.1f} s)")
-    return nums, {"designs": designs, "analysis": ra}
+    return nums, {"designs": mixsyn, "analysis": ra}
 
 
 # (group, key, label, unit, source) of every compared quantity, in table order
@@ -372,12 +379,19 @@ def _figures(cases: dict, objects: dict, quick: bool) -> dict[str, Figure]:
     }
 
 
-def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
-    """Recompute the study's key numbers with Jm1 = 1.075e-4 beside the printed 1.075e-2."""
+def run(
+    *, quick: bool = False, verbose: bool = True, context: Designs | None = None
+) -> SectionResult:
+    """Recompute the study's key numbers with Jm1 = 1.075e-4 beside the printed 1.075e-2.
+
+    ``context``: the build's :class:`~plants.bosch_scara.designs.Designs` (default: a new one).
+    """
     t0 = time.perf_counter()
+    study = Designs() if context is None else context
     cases, objects = {}, {}
     for case in CASES:
-        cases[case], objects[case] = case_numbers(case, quick=quick, verbose=verbose)
+        cases[case], objects[case] = case_numbers(case, quick=quick, verbose=verbose,
+                                                  study=study)
     verdict = verdicts(cases)
     cfg = _settings(quick)
     numbers = {

@@ -19,30 +19,32 @@ import control as ct
 import numpy as np
 from matplotlib.figure import Figure
 
-from plants.bosch_scara import joint_model, lpv_joint_model
+from plants.bosch_scara import lpv_joint_model, lpv_prefilter
+from plants.bosch_scara.designs import (
+    lpv_box_plants,
+    lpv_generalized_plant,
+    lpv_joint,
+    lpv_spiral,
+)
 from robustctl.errors import RobustCtlError, SolverError
-from robustctl.hinf import hinfsyn, performance_weight
+from robustctl.hinf import hinfsyn
 from robustctl.lft import lft_lower
 from robustctl.lpv import (
     PolytopicSystem,
+    add_prefilter,
     frozen_step_responses,
     lpv_hinfsyn,
     quadratic_hinf,
     simulate_lpv,
     tracking_metrics,
 )
-from robustctl.lpv._plant import add_prefilter
 from robustctl.lpv.synthesis import lpv_gamma_opt
 from robustctl.norms import hinf_norm
 from robustctl.plotting import lpv_trajectory, step_family
 from robustctl.report.section import Comparison, SectionResult, section_logger
 
-__all__ = ["WEIGHTS", "generalized_plant", "run", "spiral"]
+__all__ = ["run"]
 
-#: §4.6.6 weights (M is "not given" in the thesis: SPEC §4 fixes 1.5)
-WEIGHTS = {"M": 1.5, "wc": 10.0, "A": 1e-4, "Wu": 1.0}
-#: the thesis's input prefilter (SPEC §3), reported but not needed for our model
-WF = ct.tf([1.0, 2 * np.pi * 100 * 0.4], [1 / 2000, 2 * np.pi * 100])
 #: shrink factors of the box half-widths tried for the reduced-box design, largest first
 SCALES = (0.5, 0.45, 0.4, 0.35, 0.3, 0.25)
 #: a reduced box qualifies while its γ* stays within this factor of the centre plant's γ*
@@ -62,54 +64,18 @@ CAPTIONS = {
 _log = section_logger("lpv")
 
 
-def generalized_plant(G: ct.StateSpace) -> ct.StateSpace:
-    """Inputs ``(r, τ_LD, u)``, outputs ``(Wp (r − θ_L), Wu u, r − θ_L)`` for a joint model ``G``.
-
-    States ``(x_G, x_Wp)`` in that order, so vertex plants share one basis.
-    """
-    A, B, C = (np.asarray(x, dtype=float) for x in (G.A, G.B, G.C))
-    Wp = ct.tf2ss(performance_weight(WEIGHTS["M"], WEIGHTS["wc"], WEIGHTS["A"]))
-    ap, bp, cp, dp = (np.asarray(x, dtype=float) for x in (Wp.A, Wp.B, Wp.C, Wp.D))
-    n, nw = A.shape[0], ap.shape[0]
-    Bu, Bd = B[:, :1], B[:, 1:2]
-    AA = np.block([[A, np.zeros((n, nw))], [-bp @ C, ap]])
-    BB = np.block([[np.zeros((n, 1)), Bd, Bu], [bp, np.zeros((nw, 2))]])
-    CC = np.block([[-dp @ C, cp], [np.zeros((1, n + nw))], [-C, np.zeros((1, nw))]])
-    DD = np.array([[dp[0, 0], 0.0, 0.0], [0.0, 0.0, WEIGHTS["Wu"]], [1.0, 0.0, 0.0]])
-    return ct.ss(AA, BB, CC, DD)
-
-
-def _joint(q) -> ct.StateSpace:
-    return joint_model(1, JL=1 / q[0], FvL=q[1] / q[0])
-
-
-def _box(scale: float) -> tuple[PolytopicSystem, PolytopicSystem]:
-    """(plant, generalized plant) polytopes on the box shrunk by ``scale`` about its centre."""
-    full = lpv_joint_model(1)
-    c, h = full.centre, full.halfwidth
-    plant = PolytopicSystem.from_box(_joint, c - scale * h, c + scale * h, full.names)
-    gen = PolytopicSystem([generalized_plant(v) for v in plant.vertices], plant.params,
-                          plant.names)
-    return plant, gen
-
-
-def spiral(centre, halfwidth):
-    """SPEC §3 / thesis Eq. 137: ``p(t) = c + h ⊙ e^(−4t) (cos 100t, sin 100t)``."""
-    c, h = np.asarray(centre, dtype=float), np.asarray(halfwidth, dtype=float)
-    return lambda t: c + h * np.exp(-4 * t) * np.array([np.cos(100 * t), np.sin(100 * t)])
-
-
 def _gamma_scan(verbose: bool) -> tuple[float, float, float, dict[str, float]]:
     """γ* at the centre, over the full box, and the largest shrink factor that keeps γ* low."""
     full = lpv_joint_model(1)
-    centre = PolytopicSystem([generalized_plant(_joint(full.centre))], [full.centre], full.names)
+    centre = PolytopicSystem([lpv_generalized_plant(lpv_joint(full.centre))], [full.centre],
+                             full.names)
     g_centre = lpv_gamma_opt(centre, 1, 1)
-    g_full = lpv_gamma_opt(_box(1.0)[1], 1, 1)
+    g_full = lpv_gamma_opt(lpv_box_plants(1.0)[1], 1, 1)
     _log(verbose, f"gamma*: centre {g_centre:.4g}, full box {g_full:.4g}")
     scan = {}
     for s in SCALES:
         try:
-            g = lpv_gamma_opt(_box(s)[1], 1, 1)
+            g = lpv_gamma_opt(lpv_box_plants(s)[1], 1, 1)
         except SolverError as exc:  # recorded, and the next (smaller) box is tried
             scan[f"{s:g}"] = f"solver failure: {exc}"
             _log(verbose, f"gamma* on the box shrunk to {s:g}: solver failure")
@@ -125,7 +91,7 @@ def _full_box_attempt(quick: bool, verbose: bool) -> str:
     if quick:
         return "not attempted in quick mode"
     try:
-        res = lpv_hinfsyn(_box(1.0)[1], 1, 1, verbose=verbose)
+        res = lpv_hinfsyn(lpv_box_plants(1.0)[1], 1, 1, verbose=verbose)
     except RobustCtlError as exc:
         return f"failed: {type(exc).__name__}: {exc}"
     return f"gamma = {res.gamma:.4g} ({res.conditioning})"
@@ -138,13 +104,13 @@ def _lti_design(plant_red: PolytopicSystem, verbose: bool) -> dict:
     answer for an unstable loop); at the thesis's boxes every vertex loop is stable.
     """
     full = lpv_joint_model(1)
-    hres = hinfsyn(generalized_plant(_joint(full.centre)), 1, 1)
+    hres = hinfsyn(lpv_generalized_plant(lpv_joint(full.centre)), 1, 1)
     K = hres.K
 
     def frozen(psys):
-        return [hinf_norm(lft_lower(generalized_plant(v), K)).value for v in psys.vertices]
+        return [hinf_norm(lft_lower(lpv_generalized_plant(v), K)).value for v in psys.vertices]
 
-    cls = PolytopicSystem([lft_lower(generalized_plant(v), K) for v in plant_red.vertices],
+    cls = PolytopicSystem([lft_lower(lpv_generalized_plant(v), K) for v in plant_red.vertices],
                           plant_red.params, plant_red.names)
     try:
         quad = f"{quadratic_hinf(cls)[0]:.4g}"
@@ -187,7 +153,7 @@ def _lti_steps(plant: PolytopicSystem, K, pts, t) -> np.ndarray:
 def _simulations(plant, res, K_lti, quick: bool) -> dict:
     """Spiral step response of the scheduled loop; 20 frozen steps of both designs."""
     t = np.linspace(0.0, T_END, 1501 if quick else 4501)
-    sim = simulate_lpv(plant, res, spiral(plant.centre, plant.halfwidth), t, lambda _t: 1.0,
+    sim = simulate_lpv(plant, res, lpv_spiral(plant.centre, plant.halfwidth), t, lambda _t: 1.0,
                        rtol=1e-5 if quick else 1e-7, atol=1e-8 if quick else 1e-10)
     m = tracking_metrics(t, sim["y"][:, 0], 1.0, u=sim["u"][:, 0])
     m5 = tracking_metrics(t, sim["y"][:, 0], 1.0, band=0.05)
@@ -227,12 +193,12 @@ def _figures(plant, sims) -> dict[str, Figure]:
 def _model_checks() -> dict:
     """Affinity of the joint model in (p1, p2) and parameter independence of B2 and C."""
     full = lpv_joint_model(1)
-    dev = full.affine_deviation(_joint, n_points=20, rng=np.random.default_rng(3))
+    dev = full.affine_deviation(lpv_joint, n_points=20, rng=np.random.default_rng(3))
     B2 = np.array([np.asarray(v.B)[:, 0] for v in full.vertices])
     C = np.array([np.asarray(v.C).ravel() for v in full.vertices])
-    centre = PolytopicSystem([generalized_plant(_joint(full.centre))], [full.centre])
+    centre = PolytopicSystem([lpv_generalized_plant(lpv_joint(full.centre))], [full.centre])
     try:  # the thesis's W_f in front of u (weighted after it), centre plant only
-        wf = f"{lpv_gamma_opt(add_prefilter(centre, WF, 1), 1, 1):.4g}"
+        wf = f"{lpv_gamma_opt(add_prefilter(centre, lpv_prefilter(), 1), 1, 1):.4g}"
     except RobustCtlError as exc:
         wf = f"{type(exc).__name__}: {exc}"
     return {"affine_max_relative_deviation": dev.max_relative, "prefilter_centre_gamma_opt": wf,
@@ -343,7 +309,7 @@ def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
     """Run the LPV study section (see the module docstring)."""
     checks = _model_checks()
     scan = _gamma_scan(verbose)
-    plant, gen = _box(scan[2])
+    plant, gen = lpv_box_plants(scan[2])
     res = lpv_hinfsyn(gen, 1, 1, verbose=verbose)
     _log(verbose, f"LPV design on the reduced box: gamma {res.gamma:.4g}")
     lchk = _lpv_checks(res, gen, 10 if quick else 50)

@@ -5,34 +5,27 @@ real δ_J on 1/J_L and δ_F on F_vL, ``Wp = 0.95 (s² + 1.8 s + 10)/(s² + 8 s +
 ``Wu = 1e-2``) goes through :func:`robustctl.musyn`: H∞ start, then complex D-K steps (the real
 blocks treated as complex for the D-scales, as MATLAB's ``dksyn``) with every iterate analysed by
 the mixed (real) μ bounds; the controller with the smallest peak mixed-μ upper bound is kept.
-Figures follow thesis Figs. 4.24–4.32; :func:`mu_controller` (cached) is what the other sections
-(H∞ vs μ, order reduction) import.
+Figures follow thesis Figs. 4.24–4.32. The design is
+:func:`plants.bosch_scara.designs.mu_controller`, taken from the build's
+:class:`~plants.bosch_scara.designs.Designs`: the H∞ vs μ and order-reduction sections analyse
+the same controller.
 """
 
 from __future__ import annotations
 
 import sys
-import time
-from dataclasses import dataclass
 
 import control as ct
 import numpy as np
 
-from plants.bosch_scara.problems import (
-    ClosedLoops,
-    RobustProblem,
-    closed_loops,
-    robust_problem,
-)
-from robustctl.dk import DKResult, musyn
+from plants.bosch_scara.designs import Designs, MuDesign, perturbed_family
+from robustctl.dk import DKResult
 from robustctl.lft import lft_lower
-from robustctl.metrics import LoopMetrics, StepMetrics, loop_metrics, step_metrics
-from robustctl.mu import RobustAnalysis, mussv, robust_analysis
+from robustctl.mu import RobustAnalysis, mussv
 from robustctl.plotting import dk_history, family_bode, mu_plot, step_family, weight_vs_sensitivity
 from robustctl.report.section import Comparison, SectionResult
-from robustctl.stability import stability
 
-__all__ = ["THESIS", "MuDesign", "mu_controller", "perturbed_family", "run"]
+__all__ = ["THESIS", "run"]
 
 #: Thesis §4.6.3 printed values (iteration summary: last iterate 13, γ 1.01, peak μ 0.97)
 THESIS = {
@@ -62,124 +55,6 @@ CAPTIONS = {
     "fig4_31_disturbance_step": "Nominal load-torque step τ_LD = 1 N m (thesis Fig. 4.31).",
     "fig4_32_perturbed_steps": "Reference steps over the δ grid (thesis Fig. 4.32).",
 }
-
-
-@dataclass(frozen=True)
-class MuDesign:
-    """The μ controller with its D-K record and its analysis on the true plant.
-
-    Attributes
-    ----------
-    problem : RobustProblem
-        The generalized plant (the true plant: its integrator is not shifted).
-    dk : DKResult
-        The D-K iteration.
-    K : control.StateSpace
-        The μ controller, ``u = K (r − θ_L)``.
-    analysis : RobustAnalysis
-        RS/NP/RP (mixed μ) of ``F_l(P, K)`` on ``omega``.
-    loops : ClosedLoops
-        T, S, KS, S·G_d on the nominal true plant.
-    loop : LoopMetrics
-    reference, disturbance : StepMetrics
-    t : ndarray
-        Time grid of the step responses [s].
-    omega : ndarray
-        Frequency grid of the D-K iteration and the analysis [rad/s].
-    seconds : float
-        Wall time of the D-K iteration [s].
-    """
-
-    problem: RobustProblem
-    dk: DKResult
-    K: ct.StateSpace
-    analysis: RobustAnalysis
-    loops: ClosedLoops
-    loop: LoopMetrics
-    reference: StepMetrics
-    disturbance: StepMetrics
-    t: np.ndarray
-    omega: np.ndarray
-    seconds: float
-
-
-_DESIGNS: dict[bool, MuDesign] = {}
-
-
-def _grid(quick: bool) -> np.ndarray:
-    # 10 mrad/s to 10 krad/s: μ is flat below (the integrating weight dominates) and above the
-    # 1.8 krad/s current-loop pole. A 1 mrad/s lower edge works too, but there the automatic
-    # D-scale orders swing between iterations: peak μ_RP 1.27 against 1.08 on this grid (measured)
-    return np.logspace(-2, 4, 40 if quick else 90)
-
-
-def mu_controller(quick: bool = False, *, verbose: bool = False) -> MuDesign:
-    """The joint-1 μ controller of thesis §4.6.3 (computed once per ``quick`` and cached).
-
-    ``quick=True``: 40 frequencies and at most 4 D-K steps; otherwise 90 and 10.
-
-    Examples
-    --------
-    >>> d = mu_controller(quick=True)
-    >>> d.dk.best.peak_mu_upper < d.dk.iterations[0].peak_mu_upper
-    True
-    """
-    if quick not in _DESIGNS:
-        prob = robust_problem(1)
-        omega = _grid(quick)
-        t0 = time.perf_counter()
-        dk = musyn(
-            prob.P,
-            prob.blocks,
-            prob.nmeas,
-            prob.ncon,
-            omega=omega,
-            max_iter=4 if quick else 10,
-            verbose=verbose,
-        )
-        seconds = time.perf_counter() - t0
-        analysis = robust_analysis(
-            lft_lower(prob.P, dk.K), prob.blocks, prob.perf_shape, omega, uncertain=prob.uncertain
-        )
-        plant = prob.uncertain.nominal
-        loops = closed_loops(plant, dk.K)
-        loop = loop_metrics(plant[0, 0], dk.K)
-        t = _time_grid(loop, quick)
-        _DESIGNS[quick] = MuDesign(
-            prob,
-            dk,
-            dk.K,
-            analysis,
-            loops,
-            loop,
-            step_metrics(loops.T, t=t),
-            step_metrics(loops.SGd, t=t),
-            t,
-            omega,
-            seconds,
-        )
-    return _DESIGNS[quick]
-
-
-def _time_grid(loop: LoopMetrics, quick: bool) -> np.ndarray:
-    wc = loop.wc if np.isfinite(loop.wc) and loop.wc > 0 else 1.0
-    return np.linspace(0.0, 40.0 / wc, 1001 if quick else 4001)
-
-
-def perturbed_family(K: ct.StateSpace, problem: RobustProblem, points: int, t: np.ndarray):
-    """Closed loops and reference-step metrics of ``K`` on the δ grid (``points`` per parameter)."""
-    members = []
-    for values, G in problem.uncertain.grid(points):
-        loops = closed_loops(G, K)
-        members.append(
-            {
-                "values": values,
-                "loops": loops,
-                "stable": stability(loops.T).stable,  # the whole loop's states
-                "ref": step_metrics(loops.T, t=t),
-            }
-        )
-    return members
 
 
 def _iteration_rows(dk: DKResult) -> list[dict]:
@@ -426,9 +301,15 @@ def _summary(design: MuDesign, n: dict) -> str:
     )
 
 
-def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
-    """μ-synthesis of the joint-1 controller, its RS/NP/RP and its perturbed responses."""
-    design = mu_controller(quick, verbose=verbose)
+def run(
+    *, quick: bool = False, verbose: bool = True, context: Designs | None = None
+) -> SectionResult:
+    """μ-synthesis of the joint-1 controller, its RS/NP/RP and its perturbed responses.
+
+    ``context``: the build's :class:`~plants.bosch_scara.designs.Designs` (default: a new one).
+    """
+    study = Designs() if context is None else context
+    design = study.mu(quick=quick, verbose=verbose)
     members = perturbed_family(design.K, design.problem, 3 if quick else 5, design.t)
     numbers = _numbers(design, members)
     if verbose:

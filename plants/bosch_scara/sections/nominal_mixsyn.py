@@ -12,10 +12,10 @@ import control as ct
 import numpy as np
 from matplotlib.figure import Figure
 
+from plants.bosch_scara.designs import Designs
 from plants.bosch_scara.problems import (
     DEFAULT_SHIFT,
     Design,
-    mixsyn_design,
     mixsyn_problem,
     mixsyn_weight,
 )
@@ -179,11 +179,17 @@ def _summary(designs: dict[int, Design], a4: str) -> str:
     )
 
 
-def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
-    """Designs 1 and 2 of thesis §4.6.1, analysed on the true joint-1 plant."""
+def run(
+    *, quick: bool = False, verbose: bool = True, context: Designs | None = None
+) -> SectionResult:
+    """Designs 1 and 2 of thesis §4.6.1, analysed on the true joint-1 plant.
+
+    ``context``: the build's :class:`~plants.bosch_scara.designs.Designs` (default: a new one).
+    """
+    study = Designs() if context is None else context
     a4 = _a4_failure()
     _log(verbose, "true plant: " + a4.split(":")[0])
-    designs = {n: mixsyn_design(n) for n in (1, 2)}
+    designs = {n: study.mixsyn(n) for n in (1, 2)}
     for n, d in designs.items():
         _log(verbose, f"design {n}: gamma = {d.hinf.gamma:.5g} (verified "
                       f"{d.hinf.verified_norm:.5g}), ‖S‖∞ = {d.loop.ms:.3f}, ‖T‖∞ = "

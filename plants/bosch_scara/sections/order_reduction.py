@@ -16,8 +16,8 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from plants.bosch_scara.designs import Designs, thesis_reduced_controller
 from plants.bosch_scara.problems import closed_loops
-from plants.bosch_scara.sections.mu_synthesis import mu_controller
 from robustctl.lft import lft_lower
 from robustctl.metrics import loop_metrics
 from robustctl.mu import mussv, robust_analysis
@@ -52,23 +52,6 @@ CAPTIONS = {
     "mu_full_vs_reduced": "RS (μ), NP (σ̄) and RP (μ) of the closed loop with the full and the "
     "reduced controller: upper bounds solid, lower bounds dashed.",
 }
-
-
-def thesis_reduced_controller() -> ct.StateSpace:
-    """The 4th-order reduced μ controller printed in thesis §4.6.5 (Ak, Bk, Ck, Dk)."""
-    Ak = 1e7 * np.array(
-        [
-            [-1.10885243042, -0.20413296615, -0.00661216668, 0.00001181105],
-            [0.0, -0.01072683827, -0.00000616026, 0.00000087279],
-            [0.0, 0.0, -0.00008493253, 0.00000009118],
-            [0.0, 0.0, 0.0, -0.00000000012],
-        ]
-    )
-    Bk = 1e3 * np.array(
-        [[2.523918720864480], [0.173155981648059], [0.016190561288115], [-0.000084889826165]]
-    )
-    Ck = 1e3 * np.array([[2.51310707644, -0.29103575422, -0.00129673347, -0.00008032023]])
-    return ct.ss(Ak, Bk, Ck, [[0.00567015468]])
 
 
 _log = section_logger("order_reduction")
@@ -256,10 +239,16 @@ def analyse(problem, K: ct.StateSpace, omega: np.ndarray):
     )
 
 
-def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
-    """Reduce the joint-1 μ controller and re-analyse the closed loop (thesis §4.6.5)."""
-    # the D-K design (cached by its section), analysed there on its own frequency grid
-    design = mu_controller(quick, verbose=verbose)
+def run(
+    *, quick: bool = False, verbose: bool = True, context: Designs | None = None
+) -> SectionResult:
+    """Reduce the joint-1 μ controller and re-analyse the closed loop (thesis §4.6.5).
+
+    ``context``: the build's :class:`~plants.bosch_scara.designs.Designs` (default: a new one).
+    """
+    # the D-K design of section mu_synthesis, analysed there on its own frequency grid
+    study = Designs() if context is None else context
+    design = study.mu(quick=quick, verbose=verbose)
     K, problem, omega, full = design.K, design.problem, design.omega, design.analysis
     what = "μ controller (D-K iteration, section mu_synthesis)"
     hsv = hankel_singular_values(K)

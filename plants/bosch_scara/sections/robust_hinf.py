@@ -14,6 +14,7 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
+from plants.bosch_scara.designs import Designs
 from plants.bosch_scara.problems import (
     Design,
     best_constant_scaling,
@@ -213,9 +214,15 @@ def _analyse(design: Design, points: int, t: np.ndarray) -> tuple[dict, list[dic
             "family": _family_numbers(members)}, members
 
 
-def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
-    """The §4.6.2 H∞ designs, their closed-loop norms, and the perturbed closed-loop families."""
-    plain = robust_hinf_design()
+def run(
+    *, quick: bool = False, verbose: bool = True, context: Designs | None = None
+) -> SectionResult:
+    """The §4.6.2 H∞ designs, their closed-loop norms, and the perturbed closed-loop families.
+
+    ``context``: the build's :class:`~plants.bosch_scara.designs.Designs` (default: a new one).
+    """
+    study = Designs() if context is None else context
+    plain = study.robust_hinf()
     dscale, _ = best_constant_scaling(robust_problem(1))
     scaled = robust_hinf_design(scaling=dscale)
     designs = {"thesis formulation": plain, "constant D-scaling": scaled}

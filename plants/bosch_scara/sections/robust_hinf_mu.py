@@ -20,7 +20,8 @@ import control as ct
 import numpy as np
 from matplotlib.figure import Figure
 
-from plants.bosch_scara.problems import robust_hinf_design, robust_problem
+from plants.bosch_scara.designs import Designs
+from plants.bosch_scara.problems import robust_problem
 from robustctl.lft import lft_lower
 from robustctl.mu import robust_analysis, worst_case_gain_curve
 from robustctl.plotting import mu_plot
@@ -185,12 +186,18 @@ def _figures(ra, curve) -> dict:
     }
 
 
-def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
-    """RS/NP/RP μ-analysis of the robust H∞ design, worst case and performance degradation."""
+def run(
+    *, quick: bool = False, verbose: bool = True, context: Designs | None = None
+) -> SectionResult:
+    """RS/NP/RP μ-analysis of the robust H∞ design, worst case and performance degradation.
+
+    ``context``: the build's :class:`~plants.bosch_scara.designs.Designs` (default: a new one).
+    """
+    study = Designs() if context is None else context
     t0 = time.perf_counter()
     omega = np.logspace(-2, 3, 150 if quick else 500)
     omega_wc = np.logspace(-2, 3, 60 if quick else 150)
-    design = robust_hinf_design(1)
+    design = study.robust_hinf()
     prob = robust_problem(1)
     N = lft_lower(prob.P, design.K)
     _log(verbose, f"H-inf controller: {design.K.nstates} states, gamma {design.hinf.gamma:.4g}")

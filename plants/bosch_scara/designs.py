@@ -1,0 +1,287 @@
+"""The designs of the Bosch SCARA study, as plain functions, and :class:`Designs`, their cache.
+
+The report sections compute their figures and tables from these; none holds a design another
+section needs.
+
+- H∞ (thesis §4.6.1–4.6.2): :func:`~plants.bosch_scara.problems.mixsyn_design` and
+  :func:`~plants.bosch_scara.problems.robust_hinf_design`, used as they are.
+- μ (§4.6.3): :func:`mu_controller` (D-K iteration) → :class:`MuDesign`; :func:`perturbed_family`
+  closes a controller's loop over the δ grid.
+- LPV (§4.6.6): :data:`LPV_WEIGHTS`, :func:`lpv_generalized_plant` of a joint model,
+  :func:`lpv_joint` at a parameter point, :func:`lpv_box_plants` on a shrunk box and the
+  parameter trajectory :func:`lpv_spiral`.
+- Reduced (§4.6.5): :func:`thesis_reduced_controller`, the order-4 controller the thesis prints.
+
+:class:`Designs` computes each of the costly designs once per instance; the report creates one
+per build (``Report(..., context=...)``) and hands it to the sections, which make their own when
+run alone.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Hashable, Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, TypeVar
+
+import control as ct
+import numpy as np
+
+from plants.bosch_scara import joint_model, lpv_joint_model
+from plants.bosch_scara.problems import (
+    ClosedLoops,
+    Design,
+    RobustProblem,
+    closed_loops,
+    mixsyn_design,
+    robust_hinf_design,
+    robust_problem,
+)
+from robustctl.dk import DKResult, musyn
+from robustctl.hinf import performance_weight
+from robustctl.lft import lft_lower
+from robustctl.metrics import LoopMetrics, StepMetrics, loop_metrics, step_metrics
+from robustctl.mu import RobustAnalysis, robust_analysis
+from robustctl.stability import stability
+
+if TYPE_CHECKING:
+    from robustctl.lpv import PolytopicSystem
+
+__all__ = [
+    "LPV_WEIGHTS",
+    "Designs",
+    "MuDesign",
+    "lpv_box_plants",
+    "lpv_generalized_plant",
+    "lpv_joint",
+    "lpv_spiral",
+    "mu_controller",
+    "perturbed_family",
+    "thesis_reduced_controller",
+]
+
+T = TypeVar("T")
+
+
+@dataclass(frozen=True)
+class MuDesign:
+    """The μ controller with its D-K record and its analysis on the true plant.
+
+    Attributes
+    ----------
+    problem : RobustProblem
+        The generalized plant (the true plant: its integrator is not shifted).
+    dk : DKResult
+        The D-K iteration.
+    K : control.StateSpace
+        The μ controller, ``u = K (r − θ_L)``.
+    analysis : RobustAnalysis
+        RS/NP/RP (mixed μ) of ``F_l(P, K)`` on ``omega``.
+    loops : ClosedLoops
+        T, S, KS, S·G_d on the nominal true plant.
+    loop : LoopMetrics
+    reference, disturbance : StepMetrics
+    t : ndarray
+        Time grid of the step responses [s].
+    omega : ndarray
+        Frequency grid of the D-K iteration and the analysis [rad/s].
+    seconds : float
+        Wall time of the D-K iteration [s].
+    """
+
+    problem: RobustProblem
+    dk: DKResult
+    K: ct.StateSpace
+    analysis: RobustAnalysis
+    loops: ClosedLoops
+    loop: LoopMetrics
+    reference: StepMetrics
+    disturbance: StepMetrics
+    t: np.ndarray
+    omega: np.ndarray
+    seconds: float
+
+
+def _mu_grid(quick: bool) -> np.ndarray:
+    # 10 mrad/s to 10 krad/s: μ is flat below (the integrating weight dominates) and above the
+    # 1.8 krad/s current-loop pole. A 1 mrad/s lower edge works too, but there the automatic
+    # D-scale orders swing between iterations: peak μ_RP 1.27 against 1.08 on this grid (measured)
+    return np.logspace(-2, 4, 40 if quick else 90)
+
+
+def mu_controller(*, quick: bool = False, verbose: bool = False) -> MuDesign:
+    """The joint-1 μ controller of thesis §4.6.3, by D-K iteration on :func:`robust_problem`.
+
+    ``quick=True``: 40 frequencies and at most 4 D-K steps; otherwise 90 and 10. Each call
+    iterates afresh; :meth:`Designs.mu` keeps the result.
+
+    Examples
+    --------
+    >>> d = mu_controller(quick=True)
+    >>> d.dk.best.peak_mu_upper < d.dk.iterations[0].peak_mu_upper
+    True
+    """
+    prob = robust_problem(1)
+    omega = _mu_grid(quick)
+    t0 = time.perf_counter()
+    dk = musyn(
+        prob.P,
+        prob.blocks,
+        prob.nmeas,
+        prob.ncon,
+        omega=omega,
+        max_iter=4 if quick else 10,
+        verbose=verbose,
+    )
+    seconds = time.perf_counter() - t0
+    analysis = robust_analysis(
+        lft_lower(prob.P, dk.K), prob.blocks, prob.perf_shape, omega, uncertain=prob.uncertain
+    )
+    plant = prob.uncertain.nominal
+    loops = closed_loops(plant, dk.K)
+    loop = loop_metrics(plant[0, 0], dk.K)
+    t = _step_time_grid(loop, quick)
+    return MuDesign(
+        prob,
+        dk,
+        dk.K,
+        analysis,
+        loops,
+        loop,
+        step_metrics(loops.T, t=t),
+        step_metrics(loops.SGd, t=t),
+        t,
+        omega,
+        seconds,
+    )
+
+
+def _step_time_grid(loop: LoopMetrics, quick: bool) -> np.ndarray:
+    wc = loop.wc if np.isfinite(loop.wc) and loop.wc > 0 else 1.0
+    return np.linspace(0.0, 40.0 / wc, 1001 if quick else 4001)
+
+
+def perturbed_family(K: ct.StateSpace, problem: RobustProblem, points: int, t: np.ndarray):
+    """Closed loops and reference-step metrics of ``K`` on the δ grid (``points`` per parameter)."""
+    members = []
+    for values, G in problem.uncertain.grid(points):
+        loops = closed_loops(G, K)
+        members.append(
+            {
+                "values": values,
+                "loops": loops,
+                "stable": stability(loops.T).stable,  # the whole loop's states
+                "ref": step_metrics(loops.T, t=t),
+            }
+        )
+    return members
+
+
+#: §4.6.6 weights (M is "not given" in the thesis: SPEC §4 fixes 1.5)
+LPV_WEIGHTS = {"M": 1.5, "wc": 10.0, "A": 1e-4, "Wu": 1.0}
+
+
+def lpv_generalized_plant(G: ct.StateSpace) -> ct.StateSpace:
+    """Inputs ``(r, τ_LD, u)``, outputs ``(Wp (r − θ_L), Wu u, r − θ_L)`` for a joint model ``G``.
+
+    The LPV problem of thesis §4.6.6, ``min ‖[Wp S; Wu K S]‖`` (Eq. 135) with
+    :data:`LPV_WEIGHTS`. States ``(x_G, x_Wp)`` in that order, so vertex plants share one basis.
+    """
+    A, B, C = (np.asarray(x, dtype=float) for x in (G.A, G.B, G.C))
+    Wp = ct.tf2ss(performance_weight(LPV_WEIGHTS["M"], LPV_WEIGHTS["wc"], LPV_WEIGHTS["A"]))
+    ap, bp, cp, dp = (np.asarray(x, dtype=float) for x in (Wp.A, Wp.B, Wp.C, Wp.D))
+    n, nw = A.shape[0], ap.shape[0]
+    Bu, Bd = B[:, :1], B[:, 1:2]
+    AA = np.block([[A, np.zeros((n, nw))], [-bp @ C, ap]])
+    BB = np.block([[np.zeros((n, 1)), Bd, Bu], [bp, np.zeros((nw, 2))]])
+    CC = np.block([[-dp @ C, cp], [np.zeros((1, n + nw))], [-C, np.zeros((1, nw))]])
+    DD = np.array([[dp[0, 0], 0.0, 0.0], [0.0, 0.0, LPV_WEIGHTS["Wu"]], [1.0, 0.0, 0.0]])
+    return ct.ss(AA, BB, CC, DD)
+
+
+def lpv_joint(q) -> ct.StateSpace:
+    """The joint-1 model at ``q = (p1, p2) = (1/J_L, F_vL/J_L)``."""
+    return joint_model(1, JL=1 / q[0], FvL=q[1] / q[0])
+
+
+def lpv_box_plants(scale: float) -> tuple[PolytopicSystem, PolytopicSystem]:
+    """(plant, generalized plant) polytopes on the box shrunk by ``scale`` about its centre.
+
+    ``scale = 1`` is the full box of :func:`~plants.bosch_scara.lpv_joint_model`; the vertex
+    plants are :func:`lpv_joint` at the shrunk box's corners.
+    """
+    from robustctl.lpv import PolytopicSystem  # imports cvxpy: only when an LPV plant is asked for
+
+    full = lpv_joint_model(1)
+    c, h = full.centre, full.halfwidth
+    plant = PolytopicSystem.from_box(lpv_joint, c - scale * h, c + scale * h, full.names)
+    gen = PolytopicSystem([lpv_generalized_plant(v) for v in plant.vertices], plant.params,
+                          plant.names)
+    return plant, gen
+
+
+def lpv_spiral(centre, halfwidth) -> Callable[[float], np.ndarray]:
+    """SPEC §3 / thesis Eq. 137: ``p(t) = c + h ⊙ e^(−4t) (cos 100t, sin 100t)``."""
+    c, h = np.asarray(centre, dtype=float), np.asarray(halfwidth, dtype=float)
+    return lambda t: c + h * np.exp(-4 * t) * np.array([np.cos(100 * t), np.sin(100 * t)])
+
+
+def thesis_reduced_controller() -> ct.StateSpace:
+    """The 4th-order reduced μ controller printed in thesis §4.6.5 (Ak, Bk, Ck, Dk)."""
+    Ak = 1e7 * np.array(
+        [
+            [-1.10885243042, -0.20413296615, -0.00661216668, 0.00001181105],
+            [0.0, -0.01072683827, -0.00000616026, 0.00000087279],
+            [0.0, 0.0, -0.00008493253, 0.00000009118],
+            [0.0, 0.0, 0.0, -0.00000000012],
+        ]
+    )
+    Bk = 1e3 * np.array(
+        [[2.523918720864480], [0.173155981648059], [0.016190561288115], [-0.000084889826165]]
+    )
+    Ck = 1e3 * np.array([[2.51310707644, -0.29103575422, -0.00129673347, -0.00008032023]])
+    return ct.ss(Ak, Bk, Ck, [[0.00567015468]])
+
+
+def _overrides_key(overrides: Mapping[str, float] | None) -> Hashable:
+    return None if overrides is None else tuple(sorted(overrides.items()))
+
+
+class Designs:
+    """The study's designs, each computed once per instance (one instance per report build).
+
+    A method's result is kept under its name and the arguments that change the design
+    (``quick``, the design number, ``overrides``), never under ``verbose``. The objects returned
+    are shared: callers must not mutate them.
+
+    Examples
+    --------
+    >>> designs = Designs()
+    >>> designs.mixsyn(1) is designs.mixsyn(1)
+    True
+    >>> designs.mixsyn(1) is Designs().mixsyn(1)  # another build computes its own
+    False
+    """
+
+    def __init__(self) -> None:
+        self._kept: dict[Hashable, object] = {}
+
+    def _once(self, key: Hashable, compute: Callable[[], T]) -> T:
+        if key not in self._kept:
+            self._kept[key] = compute()
+        return self._kept[key]  # type: ignore[return-value]
+
+    def mixsyn(self, design: int, *, overrides: Mapping[str, float] | None = None) -> Design:
+        """Thesis §4.6.1 design 1 or 2 (:func:`~plants.bosch_scara.problems.mixsyn_design`)."""
+        key = ("mixsyn", design, _overrides_key(overrides))
+        return self._once(key, lambda: mixsyn_design(design, overrides=overrides))
+
+    def robust_hinf(self, *, overrides: Mapping[str, float] | None = None) -> Design:
+        """The thesis's unscaled §4.6.2 H∞ design of joint 1
+        (:func:`~plants.bosch_scara.problems.robust_hinf_design`)."""
+        key = ("robust_hinf", _overrides_key(overrides))
+        return self._once(key, lambda: robust_hinf_design(1, overrides=overrides))
+
+    def mu(self, *, quick: bool, verbose: bool = False) -> MuDesign:
+        """The §4.6.3 μ controller (:func:`mu_controller`); ``verbose`` only for the first call."""
+        return self._once(("mu", bool(quick)), lambda: mu_controller(quick=quick, verbose=verbose))

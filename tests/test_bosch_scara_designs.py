@@ -1,0 +1,97 @@
+"""plants.bosch_scara.designs: the study's designs and the per-build cache the sections share.
+
+The LPV building blocks (generalized plant, spiral, shrunk boxes) are checked in
+tests/test_lpv_scara.py, the D-K iteration on the robust problem in tests/test_dk_scara.py.
+"""
+
+from __future__ import annotations
+
+import inspect
+
+import numpy as np
+import pytest
+
+from plants.bosch_scara import designs
+from plants.bosch_scara.designs import Designs, thesis_reduced_controller
+from plants.bosch_scara.problems import mixsyn_design, robust_hinf_design
+from plants.bosch_scara.report import REPORT, SECTION_IDS
+
+SUSPECTED = {"Jm": 1.075e-4}  # the jm_sensitivity section's second case
+
+
+@pytest.fixture
+def calls(monkeypatch):
+    """Replace the three design functions by fakes that record each call and return a new object."""
+    log: list[tuple[str, dict]] = []
+
+    def fake(kind):
+        def compute(*args, **kwargs):
+            log.append((kind, {"args": args, **kwargs}))
+            return object()
+
+        return compute
+
+    monkeypatch.setattr(designs, "mu_controller", fake("mu"))
+    monkeypatch.setattr(designs, "mixsyn_design", fake("mixsyn"))
+    monkeypatch.setattr(designs, "robust_hinf_design", fake("robust_hinf"))
+    return log
+
+
+def test_the_mu_design_is_computed_once_per_quick_setting(calls):
+    study = Designs()
+    quick = study.mu(quick=True, verbose=True)
+    assert study.mu(quick=True) is quick  # verbose is not part of the key
+    full = study.mu(quick=False)
+    assert full is not quick and study.mu(quick=False) is full
+    assert calls == [("mu", {"args": (), "quick": True, "verbose": True}),
+                     ("mu", {"args": (), "quick": False, "verbose": False})]
+
+
+def test_h_inf_designs_are_kept_by_number_and_overrides(calls):
+    study = Designs()
+    one = study.mixsyn(1)
+    assert study.mixsyn(1, overrides=None) is one
+    assert study.mixsyn(2) is not one
+    light = study.mixsyn(1, overrides=SUSPECTED)
+    assert light is not one and study.mixsyn(1, overrides=dict(SUSPECTED)) is light  # equal dict
+    plain = study.robust_hinf()
+    assert study.robust_hinf() is plain and study.robust_hinf(overrides=SUSPECTED) is not plain
+    assert [kind for kind, _ in calls] == ["mixsyn", "mixsyn", "mixsyn", "robust_hinf",
+                                           "robust_hinf"]
+    assert calls[2][1] == {"args": (1,), "overrides": SUSPECTED}
+
+
+def test_another_cache_shares_nothing(calls):
+    first, second = Designs(), Designs()
+    assert first.mu(quick=True) is not second.mu(quick=True)
+    assert first.robust_hinf() is not second.robust_hinf()
+    assert len(calls) == 4
+
+
+def test_a_kept_design_is_the_one_a_section_computes_alone():
+    # Sharing a design between sections must change no number of the report: the cached design
+    # is bit for bit the one computed afresh (the synthesis is deterministic).
+    study = Designs()
+    for kept, alone in ((study.robust_hinf(), robust_hinf_design(1)),
+                        (study.mixsyn(1), mixsyn_design(1))):
+        assert kept.hinf.gamma == alone.hinf.gamma
+        for name in "ABCD":
+            np.testing.assert_array_equal(getattr(kept.K, name), getattr(alone.K, name))
+
+
+def test_the_report_hands_one_designs_to_the_sections_that_use_designs():
+    assert isinstance(REPORT.new_context(), Designs)
+    takes = {sid for sid in SECTION_IDS
+             if "context" in inspect.signature(REPORT.load(sid)).parameters}
+    assert takes == {"nominal_mixsyn", "robust_hinf", "robust_hinf_mu", "mu_synthesis",
+                     "hinf_vs_mu", "order_reduction", "jm_sensitivity"}
+
+
+def test_thesis_reduced_controller_is_the_printed_order_4_controller():
+    # thesis §4.6.5 prints Ak upper triangular: its poles are the diagonal, all stable
+    K = thesis_reduced_controller()
+    assert (K.nstates, K.ninputs, K.noutputs) == (4, 1, 1)
+    np.testing.assert_allclose(np.sort(np.linalg.eigvals(K.A).real),
+                               1e7 * np.array([-1.10885243042, -0.01072683827, -0.00008493253,
+                                               -0.00000000012]), rtol=1e-12)
+    assert float(K.D[0, 0]) == 0.00567015468
