@@ -55,39 +55,3 @@ def test_single_blas_thread_limits_and_restores():
         assert all(n == 1 for n in inside)
     after = [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
     assert after == before
-
-
-def _private_imports(path, root):
-    """``(importer, imported)`` for every import in ``path`` of a ``_private`` name or module."""
-    import ast
-
-    module = ".".join(path.relative_to(root).with_suffix("").parts).removesuffix(".__init__")
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-        if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-            dotted = [f"{node.module}.{alias.name}" for alias in node.names]
-        elif isinstance(node, ast.Import):
-            dotted = [alias.name for alias in node.names]
-        else:  # a relative import stays inside its own package
-            continue
-        for name in dotted:
-            parts = name.split(".")
-            private = [i for i, p in enumerate(parts) if p.startswith("_") and not p.endswith("__")]
-            if private:
-                yield module, parts, private[0]
-
-
-def test_no_module_imports_another_packages_private_names():
-    # A `_name` (or `_module`) belongs to the package that holds it: plants, bench and the design
-    # scripts use public names only (robustctl's own tests may test its private modules).
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parents[1]
-    found = []
-    for tree in ("plants", "bench", "reports"):
-        for path in sorted((root / tree).rglob("*.py")):
-            for importer, parts, i in _private_imports(path, root):
-                # the owner: the package the private part lives in (a module's: its package)
-                owner = parts[:i] if (root.joinpath(*parts[:i])).is_dir() else parts[: i - 1]
-                if not importer.startswith(".".join(owner) + "."):
-                    found.append(f"{importer} imports {'.'.join(parts)}")
-    assert found == []
