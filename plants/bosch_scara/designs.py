@@ -39,7 +39,6 @@ from plants.bosch_scara.problems import (
 )
 from robustctl.dk import DKResult, musyn
 from robustctl.hinf import performance_weight
-from robustctl.lft import lft_lower
 from robustctl.metrics import LoopMetrics, StepMetrics, loop_metrics, step_metrics
 from robustctl.mu import RobustAnalysis, robust_analysis
 from robustctl.stability import stability
@@ -124,19 +123,10 @@ def mu_controller(*, quick: bool = False, verbose: bool = False) -> MuDesign:
     prob = robust_problem(1)
     omega = _mu_grid(quick)
     t0 = time.perf_counter()
-    dk = musyn(
-        prob.P,
-        prob.blocks,
-        prob.nmeas,
-        prob.ncon,
-        omega=omega,
-        max_iter=4 if quick else 10,
-        verbose=verbose,
-    )
+    dk = musyn(prob.generalized, omega=omega, max_iter=4 if quick else 10, verbose=verbose)
     seconds = time.perf_counter() - t0
-    analysis = robust_analysis(
-        lft_lower(prob.P, dk.K), prob.blocks, prob.perf_shape, omega, uncertain=prob.uncertain
-    )
+    analysis = robust_analysis(prob.generalized.close(dk.K), omega=omega,
+                               uncertain=prob.uncertain)
     plant = prob.uncertain.nominal
     loops = closed_loops(plant, dk.K)
     loop = loop_metrics(plant[0, 0], dk.K)

@@ -15,7 +15,6 @@ from matplotlib.figure import Figure
 
 from plants.bosch_scara.designs import Designs, MuDesign, perturbed_family
 from plants.bosch_scara.problems import Design
-from robustctl.lft import lft_lower
 from robustctl.metrics import step_metrics
 from robustctl.mu import RobustAnalysis, robust_analysis, worst_case_gain_curve
 from robustctl.plotting import bode, mu_plot, step_family
@@ -50,9 +49,8 @@ _log = section_logger("hinf_vs_mu")
 
 def _analyses(mu: MuDesign, hinf: Design) -> dict[str, RobustAnalysis]:
     prob = mu.problem
-    an_h = robust_analysis(
-        lft_lower(prob.P, hinf.K), prob.blocks, prob.perf_shape, mu.omega, uncertain=prob.uncertain
-    )
+    an_h = robust_analysis(prob.generalized.close(hinf.K), omega=mu.omega,
+                           uncertain=prob.uncertain)
     return {"H∞": an_h, "μ": mu.analysis}
 
 
@@ -60,9 +58,8 @@ def _degradation(mu: MuDesign, controllers: dict, quick: bool) -> dict:
     prob = mu.problem
     omega = mu.omega[::3] if quick else mu.omega
     return {
-        label: worst_case_gain_curve(
-            lft_lower(prob.P, K), prob.blocks, prob.perf_shape, omega, n_levels=5 if quick else 12
-        )
+        label: worst_case_gain_curve(prob.generalized.close(K), omega=omega,
+                                     n_levels=5 if quick else 12)
         for label, K in controllers.items()
     }
 

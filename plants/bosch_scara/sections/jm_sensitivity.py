@@ -33,7 +33,6 @@ from plants.bosch_scara.problems import (
     robust_weights,
 )
 from robustctl.dk import musyn
-from robustctl.lft import lft_lower
 from robustctl.lpv import PolytopicSystem
 from robustctl.lpv.synthesis import lpv_gamma_opt
 from robustctl.mu import robust_analysis
@@ -130,8 +129,7 @@ def _robust(overrides, omega, study: Designs) -> tuple[dict, object]:
     """γ of the §4.6.2 H∞ design and the RS/NP/RP peaks of its closed loop."""
     design = study.robust_hinf(overrides=overrides)
     prob = robust_problem(1, overrides=overrides)
-    N = lft_lower(prob.P, design.K)
-    ra = robust_analysis(N, prob.blocks, prob.perf_shape, omega, uncertain=prob.uncertain)
+    ra = robust_analysis(prob.generalized.close(design.K), omega=omega, uncertain=prob.uncertain)
     nums = {
         "gamma": design.hinf.gamma,
         "mu_rs": ra.rs.peak_upper,
@@ -153,12 +151,11 @@ def _dk(overrides, omega, max_iter: int, omega_check=None) -> dict:
     is re-analysed on the union of both grids, so a peak between grid points is not lost.
     """
     prob = robust_problem(1, overrides=overrides)
-    dk = musyn(prob.P, prob.blocks, prob.nmeas, prob.ncon, omega=omega, max_iter=max_iter,
-               verbose=False)
+    dk = musyn(prob.generalized, omega=omega, max_iter=max_iter, verbose=False)
     ra = dk.analysis
     if omega_check is not None:
         grid = np.union1d(omega, omega_check)
-        ra = robust_analysis(lft_lower(prob.P, dk.K), prob.blocks, prob.perf_shape, grid)
+        ra = robust_analysis(prob.generalized.close(dk.K), omega=grid)
     return {
         "rechecked_points": int(ra.rp.omega.size),
         "mu_rp": ra.rp.peak_upper,

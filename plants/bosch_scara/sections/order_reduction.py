@@ -233,10 +233,7 @@ def _comparisons(hsv: np.ndarray, K, tried: list[Candidate], full, reduced) -> l
 
 def analyse(problem, K: ct.StateSpace, omega: np.ndarray):
     """RS/NP/RP of ``F_l(P, K)`` (:func:`robustctl.robust_analysis`)."""
-    N = lft_lower(problem.P, K)
-    return robust_analysis(
-        N, problem.blocks, problem.perf_shape, omega, uncertain=problem.uncertain
-    )
+    return robust_analysis(problem.generalized.close(K), omega=omega, uncertain=problem.uncertain)
 
 
 def run(

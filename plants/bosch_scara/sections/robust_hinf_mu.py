@@ -22,7 +22,6 @@ from matplotlib.figure import Figure
 
 from plants.bosch_scara.designs import Designs
 from plants.bosch_scara.problems import robust_problem
-from robustctl.lft import lft_lower
 from robustctl.mu import robust_analysis, worst_case_gain_curve
 from robustctl.plotting import mu_plot
 from robustctl.report.section import Comparison, SectionResult, section_logger
@@ -199,9 +198,9 @@ def run(
     omega_wc = np.logspace(-2, 3, 60 if quick else 150)
     design = study.robust_hinf()
     prob = robust_problem(1)
-    N = lft_lower(prob.P, design.K)
+    N = prob.generalized.close(design.K)
     _log(verbose, f"H-inf controller: {design.K.nstates} states, gamma {design.hinf.gamma:.4g}")
-    ra = robust_analysis(N, prob.blocks, prob.perf_shape, omega, uncertain=prob.uncertain)
+    ra = robust_analysis(N, omega=omega, uncertain=prob.uncertain)
     for line in ra.statements:
         _log(verbose, line)
     check = worst_case_pole(prob, design.K, ra)
@@ -210,9 +209,7 @@ def run(
         f"worst case: pole {check['pole_re']:.3g} ± {check['pole_im']:.6g}j "
         f"(|Re|/|λ| = {check['re_over_abs']:.2e}), μ frequency {check['omega_mu']:.6g}",
     )
-    curve = worst_case_gain_curve(
-        N, prob.blocks, prob.perf_shape, omega_wc, n_levels=7 if quick else 13, verbose=verbose
-    )
+    curve = worst_case_gain_curve(N, omega=omega_wc, n_levels=7 if quick else 13, verbose=verbose)
     numbers = _numbers(design, ra, check, curve, int(omega.size))
     numbers["seconds"] = time.perf_counter() - t0
     _log(verbose, f"done in {numbers['seconds']:.1f} s")
