@@ -198,6 +198,16 @@ class GeneralizedPlant:
         """``(dim w, dim z)``: the shape of the performance block (MATLAB ``mussv`` order)."""
         return self._sizes[0][1], self._sizes[1][1]
 
+    @property
+    def rp_blocks(self) -> BlockStructure:
+        """The uncertainty blocks with the full complex performance block ``w ← z`` appended:
+        the structure of robust-performance μ."""
+        if self.blocks is None:
+            raise DimensionError(
+                f"rp_blocks: {self.name or 'this plant'} has no uncertainty blocks; give "
+                "GeneralizedPlant(..., blocks=...)")
+        return self.blocks.with_performance(*self.perf_shape)
+
     # -- views and operations ------------------------------------------------------------------
     def partition(self) -> Partition:
         """The nine-matrix split at the controls and measurements (``w`` includes ``u_Δ``)."""

@@ -33,6 +33,7 @@ def test_signal_groups_and_shapes():
     assert gp.outputs == {"y_delta": slice(0, 1), "z": slice(1, 2), "y": slice(2, 3)}
     assert gp.n_delta == (1, 1) and gp.perf_shape == (1, 1)
     assert gp.blocks == BlockStructure([("complex", 1)])
+    assert gp.rp_blocks == BlockStructure([("complex", 1), ("full", 1, 1)])
     plain = GeneralizedPlant(_P, nmeas=1, ncon=1)
     assert plain.blocks is None and plain.n_delta == (0, 0) and plain.perf_shape == (2, 2)
     # a full 2 × 1 block takes 1 output (y_Δ) and 2 inputs (u_Δ)

@@ -90,7 +90,7 @@ def _peaks(analysis: RobustAnalysis) -> dict:
 def _complex_vs_mixed(design: MuDesign) -> dict:
     """Where the complex-μ bound of the final loop peaks, and the mixed μ at that frequency."""
     N = lft_lower(design.problem.P, design.K)
-    full = design.problem.blocks.with_performance(*design.problem.perf_shape)
+    full = design.problem.generalized.rp_blocks
     cplx = mussv(N, full.complexified(), design.omega)
     mixed = mussv(N, full, [cplx.omega_peak], refine=False)
     poles = np.linalg.eigvals(design.problem.uncertain.nominal.A)

@@ -91,8 +91,7 @@ def closed_loop_stable(P: ct.StateSpace, K: ct.StateSpace) -> bool:
 
 def rp_peak(problem, K: ct.StateSpace, omega: np.ndarray) -> float:
     """Peak over ``omega`` of the mixed-μ upper bound of ``F_l(P, K)`` for ``diag(Δ, Δp)``."""
-    blocks = problem.blocks.with_performance(*problem.perf_shape)
-    return float(mussv(lft_lower(problem.P, K), blocks, omega).peak_upper)
+    return float(mussv(lft_lower(problem.P, K), problem.generalized.rp_blocks, omega).peak_upper)
 
 
 def scan_orders(
