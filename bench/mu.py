@@ -17,9 +17,9 @@ import time
 import cvxpy as cp
 import numpy as np
 
+from robustctl._freq import system_response
 from robustctl.blocks import BlockStructure
 from robustctl.mu import mussv
-from robustctl.mu.sweep import freqresp
 
 
 def problem():
@@ -129,7 +129,7 @@ def main(argv=None) -> None:
 
     n_base = args.points if args.baseline_points is None else args.baseline_points
     idx = np.unique(np.linspace(0, args.points - 1, n_base).round().astype(int))
-    resp = freqresp(N, omega[idx])
+    resp = system_response(N, omega[idx])
     t0 = time.perf_counter()
     base = np.array([lmi_bound(M, blocks) * np.linalg.norm(M, 2) for M in resp])
     t_base = (time.perf_counter() - t0) * args.points / idx.size
@@ -151,7 +151,7 @@ def main(argv=None) -> None:
     ours_c = mussv(N, cblocks, omega)
     t_oc = time.perf_counter() - t0
     dk_blocks = [dkpy.ComplexFullBlock(b.rows, b.cols) for b in cblocks]
-    N_omega = np.moveaxis(freqresp(N, omega), 0, -1)
+    N_omega = np.moveaxis(system_response(N, omega), 0, -1)
     t0 = time.perf_counter()
     mu_dk, *_ = dkpy.SsvLmiBisection(n_jobs=None).compute_ssv(N_omega, dk_blocks)
     t_dk = time.perf_counter() - t0

@@ -22,7 +22,7 @@ import control as ct
 import numpy as np
 from scipy.optimize import brentq
 
-from ._freqresp import response_stack
+from ._freq import log_grid, response_stack
 from ._threads import single_blas_thread
 from ._validate import finite_lti
 from .errors import DimensionError
@@ -96,14 +96,11 @@ def _closed_loop_A(G: ct.StateSpace, K: ct.StateSpace) -> np.ndarray:
     return A + B2 @ Lu - Bk @ Ly
 
 
-def _grid(*systems: ct.StateSpace, points_per_decade: int = 200) -> np.ndarray:
-    mags = [abs(p) for s in systems for p in np.linalg.eigvals(s.A)] if systems else []
+def _grid(*systems: ct.StateSpace) -> np.ndarray:
+    """200 points per decade from 1/1000 of the smallest pole or zero to 1000 times the largest."""
+    mags = [abs(p) for s in systems for p in np.linalg.eigvals(s.A)]
     mags += [abs(z) for s in systems if s.nstates for z in np.atleast_1d(s.zeros())]
-    mags = [m for m in mags if np.isfinite(m) and m > 0]
-    lo = min(mags, default=1.0) / 1e3
-    hi = max(mags, default=1.0) * 1e3
-    n = max(int(points_per_decade * math.log10(hi / lo)), 50)
-    return np.logspace(math.log10(lo), math.log10(hi), n)
+    return log_grid(mags, margin=3, per_decade=200, min_points=50)
 
 
 def _response(sys: ct.StateSpace, w: np.ndarray) -> np.ndarray:

@@ -11,7 +11,7 @@ import numpy as np
 
 from ._backends import require
 from ._balance import balance_matrices
-from ._freqresp import response_stack
+from ._freq import log_grid, response_stack
 from ._threads import single_blas_thread
 from ._validate import finite_lti
 from .errors import DimensionError, SolverError
@@ -146,11 +146,9 @@ def _checked_peak(A, B, C, D, gpeak: float, fpeak: float,
     # scale of a decade, so 10 points per decade find every peak's neighbourhood.
     poles = np.linalg.eigvals(A) if poles is None else poles
     mags = np.abs(poles[np.abs(poles) > 0])
-    lo, hi = (mags.min() / 10.0, mags.max() * 10.0) if mags.size else (1e-2, 1e2)
-    decades = max(1.0, np.log10(hi / lo))
-    w = np.unique(np.concatenate([[0.0], np.logspace(np.log10(lo), np.log10(hi),
-                                                     int(10 * decades) + 1),
-                                  np.abs(poles.imag), mags]))
+    grid = log_grid(mags, margin=1, per_decade=10, min_points=10, count="intervals",
+                    default=(0.1, 10.0))
+    w = np.unique(np.concatenate([[0.0], grid, np.abs(poles.imag), mags]))
     g = _gains(A, B, C, D, w)
     k = int(np.argmax(g))
     left, right = w[max(k - 1, 0)], w[min(k + 1, w.size - 1)]
@@ -160,8 +158,8 @@ def _checked_peak(A, B, C, D, gpeak: float, fpeak: float,
     competing = g[k] >= gpeak * (1.0 - 1e-3) and not left <= fpeak <= right
     if not (g[k] > gpeak * (1.0 + _ATTAINED_RTOL) or competing):
         return gpeak, fpeak
-    if left <= 0.0:
-        left = min(right, lo) * 1e-3
+    if left <= 0.0:  # log ω needs a positive left end: 3 decades below min(right, min|p|/10)
+        left = min(right, mags.min() / 10.0 if mags.size else 1e-2) * 1e-3
     best, where = _refine(A, B, C, D, left, right, float(g[k]), float(w[k]))
     if best <= gpeak:
         return gpeak, fpeak

@@ -34,9 +34,12 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from .._freq import log_grid, system_response
 from ..blocks import BlockStructure
 from ..errors import AssumptionError, DimensionError, InfeasibleError, SolverError
+from ..hinf import hinfsyn
 from ..lft import lft_lower
+from ..mu import mussv, robust_analysis
 from ..stability import pole_stability
 from .result import DKIteration, DKResult
 from .scaling import ScalingFit, augmented_scalings, channel_groups, fit_dscales, scaled_plant
@@ -197,20 +200,17 @@ def _problem(P, blocks, nmeas: int, ncon: int, omega) -> _Problem:
             f"the last ones: no performance channels z, w are left; check the blocks and counts"
         )
     full = unc.with_performance(nw, nz)
-    omega = _default_grid(P) if omega is None else np.asarray(omega, dtype=float).ravel()
+    # one decade beyond the slowest and fastest poles: further out μ is flat, and D-scales fitted
+    # on a wider band add very slow or very fast poles that make the K step ill-conditioned
+    omega = (
+        log_grid(np.abs(np.linalg.eigvals(P.A)), margin=1, points=60, whole_decades=True,
+                 tiny=1e-8)
+        if omega is None
+        else np.asarray(omega, dtype=float).ravel()
+    )
     if omega.size < 5 or not (np.all(omega > 0) and np.all(np.diff(omega) > 0)):
         raise DimensionError("omega must hold at least 5 positive, strictly increasing frequencies")
     return _Problem(P, full, full.complexified(), unc, (nw, nz), nmeas, ncon, omega)
-
-
-def _default_grid(P: ct.StateSpace, points: int = 60) -> np.ndarray:
-    mags = np.abs(np.linalg.eigvals(P.A)) if P.nstates else np.array([1.0])
-    mags = mags[mags > 1e-8] if np.any(mags > 1e-8) else np.array([1.0])
-    # one decade beyond the slowest and fastest poles: further out μ is flat, and D-scales fitted
-    # on a wider band add very slow or very fast poles that make the K step ill-conditioned
-    lo = np.floor(np.log10(mags.min())) - 1
-    hi = np.ceil(np.log10(mags.max())) + 1
-    return np.logspace(lo, hi, points)
 
 
 def _iterate(problem: _Problem, options: _Options) -> DKResult:
@@ -311,8 +311,6 @@ def _synthesize(P: ct.StateSpace, problem: _Problem):
     poles (D-scale fits near 1e-3 rad/s beside the SCARA integrator) need no workaround here;
     a failure is left to :func:`_dk_step`, which retries with lower D-scale orders.
     """
-    from ..hinf import hinfsyn
-
     return hinfsyn(P, problem.nmeas, problem.ncon, rtol=_GAMMA_RTOL)
 
 
@@ -350,9 +348,7 @@ def _analyse(N: ct.StateSpace, problem: _Problem) -> _Analysis:
         return _Analysis(
             False, nan, nan, nan, np.nan, np.nan, np.nan, np.zeros((0, 0)), np.zeros((0, 0, 0))
         )
-    response = np.moveaxis(np.asarray(N(1j * problem.omega)), -1, 0).reshape(
-        problem.omega.size, N.noutputs, N.ninputs
-    )
+    response = system_response(N, problem.omega, method="control")
     mixed, mags = _mu(N, problem.blocks, problem.omega)
     cplx = mixed
     if problem.blocks.has_real:
@@ -372,8 +368,6 @@ def _analyse(N: ct.StateSpace, problem: _Problem) -> _Analysis:
 
 def _mu(N: ct.StateSpace, blocks: BlockStructure, omega: np.ndarray):
     """μ bounds of ``N`` on the grid, their (refined) peaks and the D-scales per channel group."""
-    from ..mu import mussv
-
     res = mussv(N, blocks, omega)
     return res, _group_magnitudes(res.dscales, blocks)
 
@@ -412,8 +406,6 @@ def _progress(options: _Options, it: DKIteration) -> None:
 
 
 def _result(problem: _Problem, history: list[DKIteration], best: int, reason: str) -> DKResult:
-    from ..mu import robust_analysis
-
     K = history[best].K
     analysis = robust_analysis(
         lft_lower(problem.P, K), problem.uncertainty, problem.perf_shape, problem.omega

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._freq import log_grid, system_response
 from .._threads import single_blas_thread
 from .._validate import finite_lti, frequencies
 from ..errors import DimensionError
@@ -23,7 +24,7 @@ from . import upper as _upper
 from ._layout import layout_of
 from .bounds import as_structure, check_matrices, scalings
 
-__all__ = ["MuResult", "freqresp", "mussv"]
+__all__ = ["MuResult", "mussv"]
 
 _NEAR = 0.25  # relative distance of a neighbour's matrix below which its scalings are reused
 
@@ -71,30 +72,6 @@ class MuResult:
         return np.inf if self.peak_upper == 0 else 1.0 / self.peak_upper
 
 
-def _default_grid(sys_) -> np.ndarray:
-    poles = np.abs(np.linalg.eigvals(np.asarray(sys_.A))) if sys_.nstates else np.array([1.0])
-    poles = poles[poles > 0] if np.any(poles > 0) else np.array([1.0])
-    lo = np.floor(np.log10(poles.min())) - 1
-    hi = np.ceil(np.log10(poles.max())) + 1
-    return np.logspace(lo, hi, 200)
-
-
-def freqresp(sys_, omega: np.ndarray) -> np.ndarray:
-    """Frequency response (N, p, m) of a StateSpace/TransferFunction at ``omega`` [rad/s]."""
-    import control
-
-    ss = control.ss(sys_)
-    A, B, C, D = (np.asarray(x, dtype=complex) for x in (ss.A, ss.B, ss.C, ss.D))
-    s = 1j * omega if not ss.dt else np.exp(1j * omega * (ss.dt if ss.dt is not True else 1.0))
-    n = A.shape[0]
-    if n == 0:
-        return np.broadcast_to(D, (omega.size, *D.shape)).copy()
-    X = np.linalg.solve(
-        s[:, None, None] * np.eye(n) - A, np.broadcast_to(B, (omega.size, *B.shape))
-    )
-    return C @ X + D
-
-
 def _data(sys_or_frd, omega):
     """(omega, M stack, evaluator or None) from a system, FRD or an array stack."""
     import control
@@ -116,12 +93,13 @@ def _data(sys_or_frd, omega):
         return w, resp, None
     if isinstance(sys_or_frd, control.LTI):
         finite_lti("sys_or_frd", sys_or_frd)  # before control.ss (TD04AD hangs on NaN data)
+        ss = control.ss(sys_or_frd)
         w = (
-            _default_grid(control.ss(sys_or_frd))
+            log_grid(np.abs(np.linalg.eigvals(ss.A)), margin=1, points=200, whole_decades=True)
             if omega is None
             else np.asarray(omega, dtype=float)
         )
-        return w, freqresp(sys_or_frd, w), (lambda x: freqresp(sys_or_frd, x))
+        return w, system_response(ss, w), (lambda x: system_response(ss, x))
     arr = np.asarray(sys_or_frd)
     if arr.ndim != 3 or omega is None:
         raise DimensionError(

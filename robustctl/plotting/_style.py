@@ -1,10 +1,10 @@
-"""The one style of robustctl figures, and duck-typed access to frequency responses.
+"""The one style of robustctl figures, and access to frequency responses.
 
 Figures are built with matplotlib's object-oriented API (:class:`matplotlib.figure.Figure`, no
 pyplot state), so they work under any backend, including Agg on a headless machine, and are never
-shown. Systems are read by duck typing: anything with python-control's LTI call interface
-(``sys(s, squeeze=False)``, ``ninputs``/``noutputs``), an object with ``omega`` and ``fresp`` (an
-FRD), or a plain ``(omega, H)`` pair with ``H`` of shape (N,) or (p, m, N).
+shown. A response is read from a python-control StateSpace or TransferFunction (through
+:func:`robustctl._freq.system_response`), an object with ``omega`` and ``fresp`` (an FRD, duck
+typed), or a plain ``(omega, H)`` pair with ``H`` of shape (N,) or (p, m, N).
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
+from .._freq import log_grid, system_response
 from ..errors import DimensionError
 
 __all__ = [
@@ -138,17 +139,11 @@ def _poles(sys: Any) -> np.ndarray:
         return np.zeros(0, dtype=complex)
 
 
-def default_omega(systems: Iterable[Any], n: int = 400) -> np.ndarray:
-    """A log grid two decades either side of the systems' nonzero pole magnitudes."""
+def default_omega(systems: Iterable[Any]) -> np.ndarray:
+    """400 points, whole decades two beyond the systems' nonzero poles, within 1e-4..1e7 rad/s."""
     mags = [np.abs(_poles(s)) for s in systems if hasattr(s, "ninputs")]
-    mags = np.concatenate(mags) if mags else np.zeros(0)
-    mags = mags[(mags > 1e-8) & np.isfinite(mags)]
-    if mags.size == 0:
-        lo, hi = -2.0, 3.0
-    else:
-        lo = np.floor(np.log10(mags.min())) - 2.0
-        hi = np.ceil(np.log10(mags.max())) + 2.0
-    return np.logspace(max(lo, -4.0), min(hi, 7.0), n)
+    return log_grid(np.concatenate([np.zeros(0), *mags]), margin=2, points=400,
+                    whole_decades=True, clamp=(-4.0, 7.0), tiny=1e-8, default=(1.0, 10.0))
 
 
 def frequency_response(sys: Any, omega: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
@@ -161,8 +156,9 @@ def frequency_response(sys: Any, omega: np.ndarray | None) -> tuple[np.ndarray, 
         resp = resp.reshape(1, 1, -1) if resp.ndim == 1 else resp
     elif hasattr(sys, "ninputs") and callable(sys):
         w = default_omega([sys]) if omega is None else np.asarray(omega, dtype=float)
-        resp = np.asarray(sys(1j * w, squeeze=False), dtype=complex)
-        resp = resp.reshape(sys.noutputs, sys.ninputs, w.size)
+        # python-control's evaluation: it takes improper transfer functions too, and drawing
+        # needs no more accuracy than it gives on badly conditioned realizations
+        resp = np.moveaxis(system_response(sys, w, method="control"), 0, -1)
     else:
         raise DimensionError(
             f"system: cannot read a frequency response from a {type(sys).__name__}; pass a "
