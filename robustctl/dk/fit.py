@@ -30,6 +30,7 @@ import control as ct
 import numpy as np
 from scipy.optimize import least_squares
 
+from .._backends import require
 from .._threads import single_blas_thread
 from ..errors import DimensionError
 
@@ -288,11 +289,10 @@ def _root_parameters(roots: np.ndarray, band) -> tuple[list[float], tuple[int, i
 
 
 def _sb10yd_roots(omega, magnitude, order):
-    from slycot import sb10yd
-
+    slycot = require("slycot", "the D-scale fit's starting point (SLICOT SB10YD)")
     try:
         with single_blas_thread():
-            n, A, B, C, D = sb10yd(
+            n, A, B, C, D = slycot.sb10yd(
                 0, 1, omega.size, magnitude, np.zeros_like(omega), omega, order, 0
             )
     except Exception:  # any SLICOT failure only costs the better start

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from .._backends import require
 from .._threads import single_blas_thread
 from ..blocks import BlockStructure
 from ..errors import DimensionError
@@ -231,13 +232,12 @@ def scaled_plant(P: ct.StateSpace, DL: ct.StateSpace, DRinv: ct.StateSpace) -> c
     distillation-column problem of the tests: γ = 1.186 declared infeasible although the current
     controller achieves 1.056; balanced: γ_opt ∈ [1.027, 1.037] found and verified).
     """
-    from slycot import tb01id
-
     sys = DL * P * DRinv
     if not sys.nstates:
         return sys
+    slycot = require("slycot", "balancing the D-scaled plant (SLICOT TB01ID)")
     with single_blas_thread():
-        out = tb01id(
+        out = slycot.tb01id(
             sys.nstates,
             sys.ninputs,
             sys.noutputs,
