@@ -31,6 +31,9 @@ _EXPORTS: dict[str, str] = {
     # the generalized plant and its nine-matrix split
     "GeneralizedPlant": "plant",
     "Partition": "plant",
+    # frequency grids and batched responses
+    "log_grid": "frequency",
+    "system_response": "frequency",
     # norms
     "hinf_norm": "norms",
     "linf_norm": "norms",
@@ -88,6 +91,7 @@ def __dir__() -> list[str]:
 if TYPE_CHECKING:  # pragma: no cover - static analysers see the eager imports
     from .blocks import Block, BlockStructure
     from .dk import DKIteration, DKResult, musyn
+    from .frequency import log_grid, system_response
     from .hinf import HinfAssumptions, HinfResult, augw, hinfsyn, mixsyn, performance_weight
     from .lft import lft_lower, lft_upper, star
     from .metrics import LoopMetrics, StepMetrics, loop_metrics, step_metrics
