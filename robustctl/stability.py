@@ -43,6 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from ._validate import finite_lti
 from .errors import DimensionError
 
 __all__ = ["StabilityVerdict", "pole_stability", "stability"]
@@ -183,9 +184,7 @@ def stability(sys, *, rtol: float = DEFAULT_RTOL, margin: float = 0.0) -> Stabil
     >>> stability(ct.tf([1.0], [1.0, -1.0])).describe()
     'unstable: 1 pole(s) beyond rounding, worst pole 1+0j (rounding band 1e-09)'
     """
-    import control as ct
-
-    from ._validate import finite_lti
+    import control as ct  # here: robustctl.stability is imported without python-control
 
     finite_lti("sys", sys)  # before ct.ss: a tf with NaN coefficients hangs SLICOT TD04AD
     ss = sys if isinstance(sys, ct.StateSpace) else ct.ss(sys)
