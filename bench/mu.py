@@ -17,9 +17,9 @@ import time
 import cvxpy as cp
 import numpy as np
 
-from robustctl.blocks import BlockStructure
 from robustctl.mu import mussv
 from robustctl.mu.sweep import freqresp
+from robustctl.uncertain import BlockStructure
 
 
 def problem():

@@ -18,13 +18,16 @@ from ._version import __version__
 
 # public name -> submodule that defines it
 _EXPORTS: dict[str, str] = {
-    # uncertainty and LFTs (API.md §2)
-    "BlockStructure": "blocks",
-    "Block": "blocks",
-    "UReal": "uncertainty",
-    "UComplex": "uncertainty",
-    "ULTIDyn": "uncertainty",
-    "UncertainSystem": "usys",
+    # uncertainty and LFTs (API.md §2); interconnections of uncertain and plain LTI objects
+    "BlockStructure": "uncertain",
+    "Block": "uncertain",
+    "UReal": "uncertain",
+    "UComplex": "uncertain",
+    "ULTIDyn": "uncertain",
+    "UncertainSystem": "uncertain",
+    "append": "uncertain",
+    "hstack": "uncertain",
+    "vstack": "uncertain",
     "lft_lower": "lft",
     "lft_upper": "lft",
     "star": "lft",
@@ -83,7 +86,6 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # pragma: no cover - static analysers see the eager imports
-    from .blocks import Block, BlockStructure
     from .dk import DKIteration, DKResult, musyn
     from .hinf import HinfAssumptions, HinfResult, augw, hinfsyn, mixsyn, performance_weight
     from .lft import lft_lower, lft_upper, star
@@ -107,5 +109,14 @@ if TYPE_CHECKING:  # pragma: no cover - static analysers see the eager imports
         hankel_singular_values,
     )
     from .stability import StabilityVerdict, pole_stability
-    from .uncertainty import UComplex, ULTIDyn, UReal
-    from .usys import UncertainSystem
+    from .uncertain import (
+        Block,
+        BlockStructure,
+        UComplex,
+        ULTIDyn,
+        UncertainSystem,
+        UReal,
+        append,
+        hstack,
+        vstack,
+    )

@@ -1,8 +1,9 @@
 """Linear fractional transformations on state-space systems: lower, upper and Redheffer star.
 
-Every interconnection in robustctl (LFTs, and the series / parallel / feedback compositions of
-uncertain systems) is one operation, :func:`close_static_loop`: a system ``G`` whose inputs ``v``
-are a static combination of its own outputs ``e`` and of new external inputs ``w``,
+Every loop closed in robustctl (these LFTs, and the feedback and lower-LFT compositions of
+uncertain systems, through :func:`close_loop_matrix`) is one operation, :func:`close_static_loop`:
+a system ``G`` whose inputs ``v`` are a static combination of its own outputs ``e`` and of new
+external inputs ``w``,
 
     v = K1 e + K2 w,        z = K3 e + K4 w,
 
@@ -29,14 +30,16 @@ import numpy as np
 from .errors import DimensionError
 
 __all__ = [
+    "ILL_POSED",
     "append",
     "as_statespace",
     "blkdiag",
+    "close_loop_matrix",
     "close_static_loop",
+    "common_timebase",
     "lft_lower",
     "lft_upper",
     "loop_singularity",
-    "reduce_lft",
     "star",
 ]
 
@@ -48,11 +51,7 @@ __all__ = [
 # and only ~1e6 rounding errors, could make the loop singular, and the closed loop, whose
 # sensitivity to those changes grows like ρ (in the best channel scaling), keeps fewer than 6 of
 # the 16 significant digits of double precision.
-_ILL_POSED = 1e10
-# Relative size (on unit-norm directions) below which a direction of an LFT is treated as absent
-# when removing redundant channels: ~1e6 × machine epsilon leaves room for the rounding of the
-# products and projections, and a direction this small changes F_u by no more than that.
-_REDUCE_RTOL = 1e-10
+ILL_POSED = 1e10
 
 
 def as_statespace(sys, argname: str = "sys") -> control.StateSpace:
@@ -105,7 +104,14 @@ def _static(D: np.ndarray, dt=None) -> control.StateSpace:
     return control.StateSpace(np.zeros((0, 0)), np.zeros((0, m)), np.zeros((p, 0)), D, dt)
 
 
-def _timebase(systems: Sequence[control.StateSpace]):
+def common_timebase(systems: Sequence) -> float | bool | None:
+    """The time base shared by ``systems`` (anything with a ``dt``); ``dt = None`` fits any.
+
+    Examples
+    --------
+    >>> common_timebase([as_statespace(1.0), control.ss(-1, 1, 1, 0)])
+    0
+    """
     dt = None
     for s in systems:
         if s.dt is None:
@@ -129,7 +135,7 @@ def append(*systems) -> control.StateSpace:
            [0., 2.]])
     """
     sys = [as_statespace(s, f"systems[{i}]") for i, s in enumerate(systems)]
-    dt = _timebase(sys)
+    dt = common_timebase(sys)
 
     def blkdiag(mats):
         rows = sum(m.shape[0] for m in mats)
@@ -213,8 +219,35 @@ def close_static_loop(G, K1, K2, K3, K4, *, what: str = "interconnection") -> co
     0.75
     """
     G = as_statespace(G, "G")
-    nv, ne = G.ninputs, G.noutputs
-    K1, K2, K3, K4 = (np.atleast_2d(np.asarray(k, dtype=float)) for k in (K1, K2, K3, K4))
+    A, B, C, D = _close_loop(G.A, G.B, G.C, G.D, (K1, K2, K3, K4), what)
+    return control.StateSpace(A, B, C, D, G.dt)
+
+
+def close_loop_matrix(H, internal, K1, K2, K3, K4, *, what: str = "interconnection") -> np.ndarray:
+    """:func:`close_static_loop` on a packed ``H = [[A, B], [C, D]]``, ``A`` of shape ``internal``.
+
+    ``A`` need not be square: for an LFT it is the part of ``M`` between its Δ channels and
+    states (``u_Δ`` and ``x`` in, ``y_Δ`` and ``ẋ`` out), which the loop leaves untouched as it
+    does a system's states. Returns the packed closed loop ``[[A', B'], [C', D']]``.
+
+    Examples
+    --------
+    The loop of :func:`close_static_loop`'s example around ``F_u = 3 + 2δ``:
+
+    >>> close_loop_matrix([[0.0, 1.0], [2.0, 3.0]], (1, 1), [[-1.0]], [[1.0]], [[1.0]], [[0.0]])
+    array([[-0.5 ,  0.25],
+           [ 0.5 ,  0.75]])
+    """
+    H = np.asarray(H)
+    r, c = internal
+    A, B, C, D = _close_loop(H[:r, :c], H[:r, c:], H[r:, :c], H[r:, c:], (K1, K2, K3, K4), what)
+    return np.block([[A, B], [C, D]])
+
+
+def _close_loop(A, B, C, D, gains, what: str):
+    """The closed loop's ``(A, B, C, D)`` (the one formula behind both public forms)."""
+    nv, ne = B.shape[1], C.shape[0]
+    K1, K2, K3, K4 = (np.atleast_2d(np.asarray(k, dtype=float)) for k in gains)
     nw, nz = K2.shape[1], K3.shape[0]
     for name, k, shape in (
         ("K1", K1, (nv, ne)),
@@ -229,22 +262,18 @@ def close_static_loop(G, K1, K2, K3, K4, *, what: str = "interconnection") -> co
             f"{what}: the result would have {nw} inputs and {nz} outputs; python-control cannot "
             "hold a system without inputs or outputs — leave at least one of each external"
         )
-    L = np.eye(nv) - K1 @ G.D
-    rho = float(loop_singularity(L, np.eye(nv) + np.abs(K1) @ np.abs(G.D)))
-    if rho > _ILL_POSED:
+    L = np.eye(nv) - K1 @ D
+    rho = float(loop_singularity(L, np.eye(nv) + np.abs(K1) @ np.abs(D)))
+    if rho > ILL_POSED:
         raise DimensionError(
             f"{what} is not well posed: the loop matrix I − K·D (K the connection, D the "
             f"feed-through) is singular to within a relative change of {1 / rho:.1e} of the loop "
             "gains; the algebraic loop has no unique solution — make one of the two systems "
             "strictly proper or change the loop gain"
         )
-    E = np.linalg.solve(L, np.hstack([K1 @ G.C, K2]))
-    EC, EW = E[:, : G.nstates], E[:, G.nstates :]
-    A = G.A + G.B @ EC
-    B = G.B @ EW
-    C = K3 @ (G.C + G.D @ EC)
-    D = K3 @ G.D @ EW + K4
-    return control.StateSpace(A, B, C, D, G.dt)
+    E = np.linalg.solve(L, np.hstack([K1 @ C, K2]))
+    EC, EW = E[:, : A.shape[1]], E[:, A.shape[1] :]
+    return A + B @ EC, B @ EW, K3 @ (C + D @ EC), K3 @ D @ EW + K4
 
 
 def _interconnect(sys1, sys2, out1_to_in2, out2_to_in1, what: str) -> control.StateSpace:
@@ -464,7 +493,7 @@ def _lft_upper_array(M, Delta) -> np.ndarray:
     M21, M22 = M[..., c:, :r], M[..., c:, r:]
     L = np.eye(c) - M11 @ Delta
     rho = loop_singularity(L, np.eye(c) + np.abs(M11) @ np.abs(Delta))
-    if np.any(rho > _ILL_POSED):
+    if np.any(rho > ILL_POSED):
         raise DimensionError(
             "lft_upper is not well posed: I − M11·Δ is singular for this Δ (to within a relative "
             f"change of {1 / np.max(rho):.1e} of M11·Δ); choose a Δ inside the uncertainty set "
@@ -479,121 +508,3 @@ def blkdiag(X: np.ndarray, Y: np.ndarray) -> np.ndarray:
     out[: X.shape[0], : X.shape[1]] = X
     out[X.shape[0] :, X.shape[1] :] = Y
     return out
-
-
-def _blkdiag_list(mats) -> np.ndarray:
-    out = np.zeros((0, 0))
-    for m in mats:
-        out = blkdiag(out, m)
-    return out
-
-
-def reduce_lft(A, B, C, D, sizes, full):
-    """Remove the repetitions of scalar Δ blocks that ``F_u`` does not need (exact).
-
-    The LFT is ``D + C Δ (I − A Δ)⁻¹ B`` with ``Δ = diag(Δ_j)``; block ``j`` is
-    ``sizes[j] = (rows, cols)``, a full block when ``full[j]``, else ``δ_j I``.
-
-    With V a block-structured subspace of the y_Δ channels that contains range(B) and satisfies
-    ``A Δ V ⊆ V`` for every structured Δ, all terms ``C Δ (A Δ)^k B`` live in V, so restricting
-    the scalar blocks to an orthonormal basis T of V (``A → Tᴴ A T``, ``B → Tᴴ B``, ``C → C T``)
-    changes nothing; then the same on the conjugate-transposed LFT (observability). This is the
-    Kalman decomposition done block by block. Full blocks are kept whole. It is exact, and
-    minimal for a single repeated scalar.
-
-    Returns
-    -------
-    A, B, C : ndarray
-        The reduced LFT (``D`` is unchanged).
-    repeats : list of int
-        The new size of each scalar block (0: the block no longer enters); full blocks keep theirs.
-
-    Examples
-    --------
-    ``δ + δ`` written with δ twice reduces to one δ:
-
-    >>> import numpy as np
-    >>> A0, B0, C0, D0 = np.zeros((2, 2)), np.ones((2, 1)), np.ones((1, 2)), np.zeros((1, 1))
-    >>> A, B, C, n = reduce_lft(A0, B0, C0, D0, [(2, 2)], [False])
-    >>> n, round(float((C @ B)[0, 0]), 12)
-    ([1], 2.0)
-    """
-    tol = _REDUCE_RTOL
-    scale = max(float(np.linalg.norm(np.block([[A, B], [C, D]]))), 1e-300)
-    sizes = [tuple(s) for s in sizes]
-    bases = _structured_span(A, B, [c for _, c in sizes], [r for r, _ in sizes], full, tol, scale)
-    A, B, C = _restrict(bases, sizes, full, A, B, C)
-    sizes = [
-        s if f else (b.shape[1], b.shape[1]) for s, b, f in zip(sizes, bases, full, strict=True)
-    ]
-    bases = _structured_span(
-        A.conj().T, C.conj().T, [r for r, _ in sizes], [c for _, c in sizes], full, tol, scale
-    )
-    A, B, C = _restrict(bases, sizes, full, A, B, C)
-    repeats = [s[0] if f else b.shape[1] for s, b, f in zip(sizes, bases, full, strict=True)]
-    return A, B, C, repeats
-
-
-def _restrict(bases, sizes, full, A, B, C):
-    """The structured change of basis ``Tᴴ A T``, ``Tᴴ B``, ``C T``."""
-    Tu = _blkdiag_list(
-        [np.eye(r) if f else b for b, (r, _), f in zip(bases, sizes, full, strict=True)]
-    )
-    Ty = _blkdiag_list(
-        [np.eye(c) if f else b for b, (_, c), f in zip(bases, sizes, full, strict=True)]
-    )
-    return Ty.conj().T @ A @ Tu, Ty.conj().T @ B, C @ Tu
-
-
-def _structured_span(A, B, target, source, full, rtol, scale) -> list[np.ndarray]:
-    """Per scalar block, an orthonormal basis of the smallest structured (A·Δ)-invariant span of B.
-
-    ``B`` lives in the "target" channels (sizes ``target``), ``A`` maps the "source" channels
-    (sizes ``source``) to the target ones. Δ maps a scalar block's span onto the same span (δ I)
-    and a full block's span onto all its channels, which is why full blocks feed ``A`` through
-    an identity. Each new direction is judged on unit-norm columns (so that ``A``'s scale does
-    not decide): a column below ``rtol·scale`` (``scale`` = the size of the whole LFT) is zero,
-    a residual below ``rtol`` adds nothing.
-    A basis that fills its block is returned as the identity (coordinates kept).
-    """
-    starts = np.concatenate([[0], np.cumsum(target)]).astype(int)
-    bases = [np.zeros((t, 0)) for t in target]
-    floor = rtol * scale
-    new = _unit_columns(B, floor)
-    # a full block is kept whole, so all of its Δ-side channels count as reached from the start
-    src = np.concatenate([[0], np.cumsum(source)]).astype(int)
-    full_cols = [k for j in range(len(source)) if full[j] for k in range(src[j], src[j + 1])]
-    if full_cols:
-        new = np.hstack([new, _unit_columns(A[:, full_cols], floor)])
-    while new.shape[1]:
-        added = []
-        for j in range(len(target)):
-            if full[j]:
-                added.append(np.zeros((source[j], 0)))
-                continue
-            block = new[starts[j] : starts[j + 1], :]
-            resid = block - bases[j] @ (bases[j].conj().T @ block)
-            extra = _orth(resid, rtol)
-            extra = extra - bases[j] @ (bases[j].conj().T @ extra)  # re-orthogonalise once
-            extra, _ = np.linalg.qr(extra) if extra.shape[1] else (extra, None)
-            bases[j] = np.hstack([bases[j], extra])
-            added.append(extra)
-        if not any(a.shape[1] for a in added):
-            break
-        # only the new directions need propagating: the old ones were propagated before
-        new = _unit_columns(A @ _blkdiag_list(added), floor)
-    return [np.eye(b.shape[0]) if b.shape[1] == b.shape[0] else b for b in bases]
-
-
-def _unit_columns(X: np.ndarray, floor: float) -> np.ndarray:
-    """The columns of X with norm above ``floor``, scaled to unit norm."""
-    norms = np.linalg.norm(X, axis=0) if X.size else np.zeros(X.shape[1])
-    keep = norms > floor
-    return X[:, keep] / norms[keep]
-
-
-def _orth(X: np.ndarray, tol: float) -> np.ndarray:
-    if X.size == 0:
-        return np.zeros((X.shape[0], 0), dtype=X.dtype)
-    U, s, _ = np.linalg.svd(X, full_matrices=False)
-    return U[:, s > tol]

@@ -250,7 +250,7 @@ def _gain(D):
 def test_generalized_plant_by_composition():
     """Fig. 4.17 built with UncertainSystem operations: inputs (u_Δ, r, d, u), outputs
     (y_Δ, e_p, e_u, y); at any δ it equals the plant built with python-control from joint_model."""
-    from robustctl.usys import vstack
+    from robustctl import vstack
 
     wu = 1e-2  # SPEC §4, robust design: Wp = 0.95 (s² + 1.8 s + 10)/(s² + 8 s + 0.01), Wu = 1e-2
     weights = control.tf(  # (err, u) -> (e_p, e_u, y) = (Wp err, Wu u, err)

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from robustctl.blocks import BlockStructure
 from robustctl.dk.fit import fit_magnitude
 from robustctl.dk.scaling import augmented_scalings, channel_groups, fit_dscales, scaled_bound
 from robustctl.errors import DimensionError
+from robustctl.uncertain import BlockStructure
 
 W = np.logspace(-3, 3, 90)
 

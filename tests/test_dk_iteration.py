@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from robustctl.blocks import BlockStructure
 from robustctl.dk import DKIteration, DKResult, musyn
 from robustctl.dk.examples import distillation_problem
 from robustctl.errors import DimensionError
 from robustctl.lft import lft_lower
+from robustctl.uncertain import BlockStructure
 
 
 def distillation_plant() -> ct.StateSpace:

@@ -16,7 +16,6 @@ from robustctl.lft import (
     lft_lower,
     lft_upper,
     loop_singularity,
-    reduce_lft,
     star,
 )
 
@@ -136,29 +135,6 @@ def test_close_static_loop_checks_shapes():
 def test_append_rejects_mixed_time_bases():
     with pytest.raises(DimensionError, match="time bases"):
         append(control.ss(-1, 1, 1, 0), control.ss(0.5, 1, 1, 0, 0.1))
-
-
-@settings(max_examples=25, deadline=None)
-@given(SEEDS)
-def test_reduce_lft_is_exact(seed):
-    """Structured reduction keeps F_u(M, Δ) at sampled Δ and never grows the blocks."""
-    rng = np.random.default_rng(seed)
-    k1, k2 = (int(x) for x in rng.integers(3, 5, size=2))
-    # rank-one couplings: each block's reachable span has dimension ≤ 2 < k, so some go
-    n = k1 + k2
-    A = rng.standard_normal((n, 1)) @ rng.standard_normal((1, n)) * 0.3
-    B = rng.standard_normal((n, 1)) @ rng.standard_normal((1, 2))
-    C = rng.standard_normal((2, n))
-    D = rng.standard_normal((2, 2))
-    Ar, Br, Cr, reps = reduce_lft(A, B, C, D, [(k1, k1), (k2, k2)], [False, False])
-    assert reps[0] <= k1 and reps[1] <= k2 and sum(reps) < n
-    for _ in range(3):
-        d1, d2 = rng.uniform(-1, 1, size=2)
-        full = np.diag([d1] * k1 + [d2] * k2)
-        red = np.diag([d1] * reps[0] + [d2] * reps[1])
-        before = D + C @ full @ np.linalg.solve(np.eye(n) - A @ full, B)
-        after = D + Cr @ red @ np.linalg.solve(np.eye(sum(reps)) - Ar @ red, Br)
-        np.testing.assert_allclose(after, before, rtol=1e-9, atol=1e-9)
 
 
 # -- well-posedness: scale invariant, still refusing singular loops -------------------------------

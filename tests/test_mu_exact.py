@@ -6,9 +6,9 @@ import control
 import numpy as np
 import pytest
 
-from robustctl.blocks import BlockStructure
 from robustctl.errors import DimensionError, InvalidOptionError, UncertaintyError
 from robustctl.mu import mu_bounds, mussv
+from robustctl.uncertain import BlockStructure
 
 
 def _assert_certified(r, M, rtol=1e-9):
@@ -137,7 +137,7 @@ def test_nan_names_the_block():
 def test_empty_and_non_square_repeated_blocks():
     with pytest.raises(UncertaintyError, match="at least one block"):
         mu_bounds(np.ones((1, 1)), [])
-    from robustctl.blocks import Block
+    from robustctl.uncertain import Block
 
     with pytest.raises(UncertaintyError, match=r"'dJ'.*square"):
         mu_bounds(np.ones((3, 2)), [Block("real", 2, 3, "dJ")])

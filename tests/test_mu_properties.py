@@ -9,11 +9,11 @@ from _mu_reference import real_mu_brute
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from robustctl.blocks import BlockStructure
 from robustctl.mu import mu_bounds, mussv
 from robustctl.mu._layout import layout_of
 from robustctl.mu.lower import block_norms, singular_residual
 from robustctl.mu.upper_lmi import lmi_upper_bound
+from robustctl.uncertain import BlockStructure
 
 BATCH = 64  # matrices per hypothesis example, bounded together as one vectorised stack
 

@@ -10,7 +10,7 @@ import pytest
 from robustctl import UncertainSystem, UReal
 from robustctl.errors import AssumptionError, DimensionError
 from robustctl.mu import mussv, robust_analysis, worst_case_gain_curve
-from robustctl.uncertainty import umat
+from robustctl.uncertain import umat
 
 
 def _first_order():

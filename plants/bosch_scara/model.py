@@ -10,7 +10,7 @@ loop), with states ``x = (θ_L, θ̇_L, N θ_m − θ_L, θ̇_m, i, x6)``, input
 
 One function, :func:`_system_matrix`, writes these equations; it is evaluated with numbers for
 :func:`joint_model` and with uncertain parameters (``UReal``) for :func:`uncertain_joint_model`,
-where the LFT is built by the arithmetic of :mod:`robustctl.uncertainty` (no hand-written LFT).
+where the LFT is built by the arithmetic of :mod:`robustctl.uncertain` (no hand-written LFT).
 """
 
 from __future__ import annotations
@@ -23,8 +23,7 @@ import control
 import numpy as np
 
 from robustctl.errors import RobotModelError
-from robustctl.uncertainty import UMatrix, UReal, umat
-from robustctl.usys import UncertainSystem
+from robustctl.uncertain import UMatrix, UncertainSystem, UReal, umat
 
 from .parameters import link_inertia, parameters
 
@@ -168,7 +167,7 @@ def uncertain_joint_model(
     """The joint model with real uncertain J_L and F_vL (and optionally Ks) as an LFT.
 
     Δ = diag(δ_J, δ_F) (blocks ``"JL1"``, ``"FvL1"``; joint 2: ``"JL2"``, ``"FvL2"``), plus
-    ``"Ks1"`` when ``stiffness=True``. :meth:`~robustctl.usys.UncertainSystem.substitute` takes
+    ``"Ks1"`` when ``stiffness=True``. :meth:`~robustctl.uncertain.UncertainSystem.substitute` takes
     physical values (J_L in kg m², F_vL in N m s/rad, Ks in N m/rad); ``δ_J = +1`` is the
     largest inertia, ``δ_F = +1`` the largest friction.
 

@@ -28,12 +28,11 @@ import control as ct
 import numpy as np
 import scipy.linalg as sla
 
-from robustctl.blocks import BlockStructure
 from robustctl.errors import DimensionError
 from robustctl.hinf import HinfResult, augw, hinfsyn, performance_weight
 from robustctl.hinf.assumptions import check_assumptions, partition
 from robustctl.metrics import LoopMetrics, StepMetrics, loop_metrics, step_metrics
-from robustctl.usys import UncertainSystem
+from robustctl.uncertain import BlockStructure, UncertainSystem
 
 from .model import joint_model, uncertain_joint_model
 
@@ -158,7 +157,7 @@ class RobustProblem:
         1 and 1 (``y`` and ``u``, the last output and input).
     perf_shape : (int, int)
         The performance block's (rows, cols) = (n_w, n_z) = (2, 2): ``w = (r, d)``,
-        ``z = (e_p, e_u)`` (MATLAB mussv convention, as in :mod:`robustctl.blocks`).
+        ``z = (e_p, e_u)`` (MATLAB mussv convention, as in :mod:`robustctl.uncertain.blocks`).
     uncertain : UncertainSystem
         The uncertain joint model the Δ channels come from.
     Wp, Wu

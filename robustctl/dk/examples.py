@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from ..blocks import BlockStructure
+from ..uncertain import BlockStructure
 
 __all__ = ["DKProblem", "distillation_problem"]
 

@@ -34,10 +34,10 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from ..blocks import BlockStructure
 from ..errors import AssumptionError, DimensionError, InfeasibleError, SolverError
 from ..lft import lft_lower
 from ..stability import pole_stability
+from ..uncertain import BlockStructure
 from .result import DKIteration, DKResult
 from .scaling import ScalingFit, augmented_scalings, channel_groups, fit_dscales, scaled_plant
 

@@ -22,8 +22,8 @@ import control as ct
 import numpy as np
 
 from .._threads import single_blas_thread
-from ..blocks import BlockStructure
 from ..errors import DimensionError
+from ..uncertain import BlockStructure
 from .fit import MagnitudeFit, fit_magnitude
 
 __all__ = [

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..blocks import BlockStructure
+from ..uncertain import BlockStructure
 
 __all__ = ["Layout", "layout_of"]
 

@@ -9,8 +9,8 @@ import numpy as np
 
 from .._threads import single_blas_thread
 from .._validate import choice
-from ..blocks import BlockStructure
 from ..errors import DimensionError, UncertaintyError
+from ..uncertain import BlockStructure
 from . import lower as _lower
 from . import upper as _upper
 from ._layout import Layout, layout_of

@@ -17,9 +17,9 @@ import control
 import numpy as np
 
 from .._validate import finite_lti, frequencies
-from ..blocks import BlockStructure
 from ..errors import AssumptionError, DimensionError
 from ..stability import stability
+from ..uncertain import BlockStructure
 from .bounds import as_structure
 from .sweep import MuResult, mussv
 

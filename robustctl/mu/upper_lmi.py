@@ -17,8 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._backends import cvxpy_solver, require
-from ..blocks import BlockStructure
 from ..errors import SolverError
+from ..uncertain import BlockStructure
 
 __all__ = ["LmiUpper", "lmi_upper_bound"]
 
@@ -150,7 +150,7 @@ def lmi_upper_bound(
     Examples
     --------
     >>> import numpy as np
-    >>> from robustctl.blocks import BlockStructure
+    >>> from robustctl.uncertain import BlockStructure
     >>> r = lmi_upper_bound(np.array([[2, 2], [-1, -1]]), BlockStructure([("complex", 1)] * 2))
     >>> round(r.upper, 4)
     3.0

@@ -20,7 +20,7 @@ import numpy as np
 
 from .._threads import single_blas_thread
 from .._validate import frequencies
-from ..blocks import BlockStructure
+from ..uncertain import BlockStructure
 from . import lower as _lower
 from . import upper as _upper
 from ._layout import layout_of

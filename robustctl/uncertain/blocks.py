@@ -22,7 +22,7 @@ from typing import Literal
 
 import numpy as np
 
-from .errors import DimensionError, UncertaintyError
+from ..errors import DimensionError, UncertaintyError
 
 __all__ = ["Block", "BlockStructure"]
 

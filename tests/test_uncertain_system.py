@@ -10,8 +10,7 @@ from hypothesis import strategies as st
 
 from robustctl import UComplex, ULTIDyn, UncertainSystem, UReal, lft_lower
 from robustctl.errors import DimensionError, UncertaintyError
-from robustctl.uncertainty import umat
-from robustctl.usys import append, hstack, vstack
+from robustctl.uncertain import append, hstack, umat, vstack
 
 OMEGA = np.logspace(-2, 3, 200)
 MASS = UReal("m", 3.0, range=(2.0, 5.0))  # asymmetric: bilinear normalisation

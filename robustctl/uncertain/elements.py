@@ -1,16 +1,17 @@
-"""Uncertain elements and the static uncertain matrices that arithmetic on them builds.
+"""Uncertain elements: small, validated, immutable value objects whose arithmetic builds LFTs.
 
-An uncertain element is a small, validated, immutable value object: :class:`UReal` (a real
-parameter in a range), :class:`UComplex` (a complex parameter in a disc) and :class:`ULTIDyn` (a
-stable ``p × m`` dynamic uncertainty with ``‖Δ‖∞ ≤ bound``). Each is the upper LFT of a constant
-matrix and its normalised perturbation (``δ ∈ [−1, 1]``, ``|δ| ≤ 1`` or ``‖Δ_n‖∞ ≤ 1``).
+:class:`UReal` (a real parameter in a range), :class:`UComplex` (a complex parameter in a disc)
+and :class:`ULTIDyn` (a stable ``p × m`` dynamic uncertainty with ``‖Δ‖∞ ≤ bound``). Each is the
+upper LFT of a constant matrix and its normalised perturbation (``δ ∈ [−1, 1]``, ``|δ| ≤ 1`` or
+``‖Δ_n‖∞ ≤ 1``).
 
-Arithmetic on elements (``2 + 0.5*k``, ``1/k``, products, matrices of them) builds a
-:class:`UMatrix`: ``X = F_u(M, Δ)``, Δ = diag of the elements' normalised blocks, Δ channels first
-(conventions of :mod:`robustctl.blocks`). As MATLAB's ``ureal``/``umat`` do, each operation is exact
-and keeps the LFT small: inversion reuses the same δ (so ``1/(J0 (1 + w δ))`` needs one δ), the
-same element appearing twice becomes one repeated block, and redundant repetitions are removed by
-a structured controllability/observability reduction (exact, see :func:`_reduce`).
+Arithmetic on elements (``2 + 0.5*k``, ``1/k``, products, ``umat`` of them) builds a
+:class:`~robustctl.uncertain.UMatrix` ``X = F_u(M, Δ)``; with a system it builds an
+:class:`~robustctl.uncertain.UncertainSystem`. As MATLAB's ``ureal``/``umat`` do, each operation
+is exact and keeps the LFT small: inversion reuses the same δ (so ``1/(J0 (1 + w δ))`` needs one
+δ), the same element appearing twice becomes one repeated block, and redundant repetitions are
+removed by a structured controllability/observability reduction
+(:func:`~robustctl.uncertain.reduce_lft`).
 
 A :class:`UReal` whose nominal is not the centre of its range uses MATLAB's bilinear
 normalisation ``p = nominal + b δ / (1 − a δ)`` (with ``p(−1) = lo``, ``p(0) = nominal``,
@@ -25,28 +26,13 @@ from numbers import Number
 
 import numpy as np
 
-from ._umatrix import (
-    UMatrix,
-    _Arithmetic,
-    element_block_structure,
-    merge_elements,
-    normalized_deltas,
-    umat,
-)
-from ._validate import finite_real
+from .._validate import finite_real
+from ..errors import UncertaintyError
+from ._algebra import Operand
+from ._kernel import Lft, element_block_structure, evaluate, of_element
 from .blocks import BlockStructure
-from .errors import UncertaintyError
 
-__all__ = [
-    "UComplex",
-    "ULTIDyn",
-    "UMatrix",
-    "UReal",
-    "element_block_structure",
-    "merge_elements",
-    "normalized_deltas",
-    "umat",
-]
+__all__ = ["UComplex", "ULTIDyn", "UReal"]
 
 
 def _check_name(name) -> str:
@@ -55,7 +41,7 @@ def _check_name(name) -> str:
     return name
 
 
-class _Element(_Arithmetic):
+class _Element(Operand):
     """Immutability, equality by value, and the element's own LFT."""
 
     __slots__ = ()
@@ -71,17 +57,17 @@ class _Element(_Arithmetic):
     def __hash__(self) -> int:
         return hash(self._key())
 
-    def _u(self) -> UMatrix:
-        return UMatrix(self.lft_matrix(), ((self, 1),), self.shape)
+    def _as_lft(self) -> Lft:
+        return of_element(self)
 
     @property
     def blocks(self) -> BlockStructure:
         """The element's own block (named)."""
-        return self._u().blocks
+        return element_block_structure(((self, 1),))
 
     def evaluate(self, values: Mapping | None = None, *, normalized: bool = False) -> np.ndarray:
         """The element's value as a matrix (see :meth:`UMatrix.evaluate`)."""
-        return self._u().evaluate(values, normalized=normalized)
+        return evaluate(self._as_lft(), values, normalized=normalized)
 
 
 class UReal(_Element):
@@ -316,7 +302,3 @@ class ULTIDyn(_Element):
 
     def denormalize(self, delta):
         return delta * self.bound
-
-
-Element = UReal | UComplex | ULTIDyn
-_ELEMENT_TYPES = (UReal, UComplex, ULTIDyn)

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from robustctl import UComplex, ULTIDyn, UReal
 from robustctl.errors import DimensionError, UncertaintyError
-from robustctl.uncertainty import UMatrix, umat
+from robustctl.uncertain import UMatrix, umat
 
 
 def _specs(x):

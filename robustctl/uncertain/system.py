@@ -1,20 +1,21 @@
-"""Uncertain systems ``y = F_u(M, Δ) u`` and their interconnection.
+"""Uncertain systems ``y = F_u(M, Δ) u`` (MATLAB's ``uss``): a thin wrapper of the kernel.
 
 ``M`` is a :class:`control.StateSpace` whose *first* inputs and outputs are the Δ channels:
 inputs ``(u_Δ, u)``, outputs ``(y_Δ, y)``, ``u_Δ = Δ y_Δ`` with ``Δ = diag(Δ_1, …, Δ_k)`` in the
-order of :attr:`UncertainSystem.blocks` (conventions of :mod:`robustctl.blocks`: block ``i`` has
-``rows`` u_Δ and ``cols`` y_Δ channels). Each block is a normalised uncertain element
-(``δ ∈ [−1, 1]`` for :class:`~robustctl.uncertainty.UReal`, ``|δ| ≤ 1``, ``‖Δ_n‖∞ ≤ 1``), so
+order of :attr:`UncertainSystem.blocks` (conventions of :mod:`robustctl.uncertain.blocks`: block
+``i`` has ``rows`` u_Δ and ``cols`` y_Δ channels). Each block is a normalised uncertain element
+(``δ ∈ [−1, 1]`` for :class:`~robustctl.uncertain.UReal`, ``|δ| ≤ 1``, ``‖Δ_n‖∞ ≤ 1``), so
 ``M`` with the blocks is exactly what μ-analysis and D-K iteration take.
 
 Composition (``*`` series as in python-control, ``+``/``-`` parallel, :meth:`feedback`,
 :func:`append`/:func:`hstack`/:func:`vstack`, :meth:`lower_lft`) with ordinary systems, matrices,
 uncertain elements and other uncertain systems gives again an :class:`UncertainSystem` whose
 Δ channels come first, ordered by first appearance of each block; a block (by name) that occurs
-in both operands stays one block, repeated (a real scalar used twice becomes ``δ I_2``).
-Reading the same uncertain subsystem twice therefore duplicates its δ's and states; build the
-interconnection so it is read once (``W * vstack(err, u)`` rather than ``vstack(Wp*err, err)``) or
-call :meth:`UncertainSystem.simplify`, which removes such duplicates exactly.
+in both operands stays one block, repeated (a real scalar used twice becomes ``δ I_2``). An
+uncertain system (or plant, or any operand) that enters a sum or stack several times enters
+the result once, as in MATLAB's product form: ``vstack(G, G)`` is ``[1; 1] · G``. A duplicate
+inside a product or loop (``vstack(G, W * G)``) stays; :meth:`UncertainSystem.simplify` removes
+it exactly.
 
 A generalized plant for H∞/μ design, e.g. inputs ``(u_Δ, r, u)`` and outputs
 ``(y_Δ, e_p, e_u, y)`` with ``e_p = Wp (r − G u)``, ``e_u = Wu u``, ``y = r − G u``:
@@ -32,34 +33,28 @@ A generalized plant for H∞/μ design, e.g. inputs ``(u_Δ, r, u)`` and outputs
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Iterable, Mapping, Sequence
 
 import control
 import numpy as np
 
-from ._connect import Lft as _Lft
-from ._connect import append_k as _append_k
-from ._connect import connect
-from ._connect import feedback_k as _feedback_k
-from ._connect import hstack_k as _hstack_k
-from ._connect import lower_k as _lower_k
-from ._connect import parallel_k as _parallel_k
-from ._connect import series_k as _series_k
-from ._connect import vstack_k as _vstack_k
-from ._umatrix import _block_size, element_block_structure, merge_elements, normalized_deltas
+from ..errors import DimensionError, UncertaintyError
+from ..lft import append as ss_append
+from ..lft import as_statespace, lft_upper
+from . import _kernel as kernel
+from . import _structured as structured
+from ._algebra import Operand, as_lft
+from ._kernel import Lft, merge_elements, normalized_deltas
 from .blocks import Block, BlockStructure
-from .errors import DimensionError, UncertaintyError
-from .lft import append as ss_append
-from .lft import as_statespace, lft_upper, reduce_lft
-from .uncertainty import UComplex, ULTIDyn, UMatrix, UReal, umat
+from .elements import UComplex, ULTIDyn, UReal
+from .matrix import UMatrix, umat
 
 __all__ = ["UncertainSystem", "append", "hstack", "vstack"]
 
 _ELEMENT_TYPES = (UReal, UComplex, ULTIDyn)
 
 
-class UncertainSystem:
+class UncertainSystem(Operand, wraps="dynamic"):
     """An uncertain LTI system ``y = F_u(M, Δ) u`` (MATLAB's ``uss``).
 
     Parameters
@@ -68,8 +63,8 @@ class UncertainSystem:
         Inputs ``(u_Δ, u)`` and outputs ``(y_Δ, y)``, Δ channels first.
     blocks : BlockStructure or sequence
         The blocks of Δ, in order: block specs (``("real", n)``, ``("full", p, m)``, …),
-        :class:`~robustctl.blocks.Block` objects, uncertain elements (``UReal``, ``UComplex``,
-        ``ULTIDyn``), or ``(element, repeats)`` pairs.
+        :class:`~robustctl.uncertain.Block` objects, uncertain elements (``UReal``,
+        ``UComplex``, ``ULTIDyn``), or ``(element, repeats)`` pairs.
     names : sequence of str, optional
         Block names, when ``blocks`` does not carry them (default ``"delta0"``, ``"delta1"``, …).
     elements : mapping of str to element, optional
@@ -87,9 +82,7 @@ class UncertainSystem:
     3.0
     """
 
-    __slots__ = ("_lft",)
-    # numpy must not broadcast over an uncertain system: defer to the reflected operators
-    __array_ufunc__ = None
+    __slots__ = ("_lft", "_ss")
 
     def __init__(
         self, M, blocks, names: Iterable[str] | None = None, *, elements: Mapping | None = None
@@ -99,26 +92,32 @@ class UncertainSystem:
         merged, _, _ = merge_elements(parsed)
         if len(merged) != len(parsed):
             raise UncertaintyError(f"block names must be unique; got {[e.name for e, _ in parsed]}")
-        lft = _Lft(M, tuple(parsed))
-        nu, ny = lft.n_delta
+        nu, ny = kernel.delta_size(parsed)
         if M.ninputs < nu or M.noutputs < ny:
             raise DimensionError(
                 f"M has {M.ninputs} inputs and {M.noutputs} outputs but the blocks need "
                 f"{nu} u_Δ inputs "
                 f"and {ny} y_Δ outputs (Δ channels first); check M or the block sizes"
             )
-        object.__setattr__(self, "_lft", lft)
+        object.__setattr__(self, "_lft", kernel.of_statespace(M, tuple(parsed)))
+        object.__setattr__(self, "_ss", M)
 
     def __setattr__(self, key, value):
         raise AttributeError("UncertainSystem is immutable")
 
     @classmethod
-    def _wrap(cls, lft: _Lft) -> UncertainSystem | control.StateSpace:
+    def _from_lft(cls, lft: Lft) -> UncertainSystem | control.StateSpace:
+        """The system around a kernel LFT; a plain StateSpace when no block is left."""
+        ss = kernel.to_statespace(lft)
         if not lft.elements:
-            return lft.M
+            return ss
         obj = object.__new__(cls)
         object.__setattr__(obj, "_lft", lft)
+        object.__setattr__(obj, "_ss", ss)
         return obj
+
+    def _as_lft(self) -> Lft:
+        return self._lft
 
     @classmethod
     def from_matrices(cls, A, B, C, D, *, dt=0) -> UncertainSystem:
@@ -134,7 +133,9 @@ class UncertainSystem:
         -2.0
         """
         H = umat([[A, B], [C, D]])
-        n = _as_umatrix_shape(A, "A")
+        n, m = as_lft(A, "A", dynamic=False).shape
+        if n != m:
+            raise DimensionError(f"A must be square (n × n); got shape {(n, m)}")
         return cls.from_system_matrix(H, n, dt=dt)
 
     @classmethod
@@ -148,36 +149,25 @@ class UncertainSystem:
         >>> round(float(control.dcgain(G.substitute({"k": 2.2}))), 12)
         0.454545454545
         """
-        H, n = umat(H), int(nstates)
-        nu, ny = H.n_delta
-        P, m = H.shape[0] - n, H.shape[1] - n
-        if P < 0 or m < 0:
-            raise DimensionError(f"the uncertain matrices do not fit {n} states (H is {H.shape})")
-        Mx = H.M
-        if np.iscomplexobj(Mx):
-            raise UncertaintyError(
-                "a state-space model needs real matrices; a UComplex with complex nominal is not"
+        static, n = as_lft(umat(H), "H", dynamic=False), int(nstates)
+        p, m = static.shape[0] - n, static.shape[1] - n
+        if p < 0 or m < 0:
+            raise DimensionError(
+                f"the uncertain matrices do not fit {n} states (H is {static.shape})"
             )
-        rows_x, rows_d, rows_y = slice(ny, ny + n), slice(0, ny), slice(ny + n, None)
-        cols_x, cols_d, cols_u = slice(nu, nu + n), slice(0, nu), slice(nu + n, None)
-        A = Mx[rows_x, cols_x]
-        B = np.hstack([Mx[rows_x, cols_d], Mx[rows_x, cols_u]])
-        C = np.vstack([Mx[rows_d, cols_x], Mx[rows_y, cols_x]])
-        D = np.block(
-            [[Mx[rows_d, cols_d], Mx[rows_d, cols_u]], [Mx[rows_y, cols_d], Mx[rows_y, cols_u]]]
-        )
-        return cls._wrap(_Lft(control.StateSpace(A, B, C, D, dt), H.elements))
+        # the first n external channels of H become the states: the same array, read as a system
+        return cls._from_lft(kernel.make(static.M, static.elements, n, dt))
 
     # -- the parts ---------------------------------------------------------------------------
     @property
     def M(self) -> control.StateSpace:
         """The system Δ is closed around: inputs ``(u_Δ, u)``, outputs ``(y_Δ, y)``."""
-        return self._lft.M
+        return self._ss
 
     @property
     def blocks(self) -> BlockStructure:
         """The Δ blocks, in channel order, named."""
-        return element_block_structure(self._lft.elements)
+        return kernel.element_block_structure(self._lft.elements)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -203,7 +193,7 @@ class UncertainSystem:
 
     @property
     def nstates(self) -> int:
-        return self.M.nstates
+        return self._lft.nstates
 
     @property
     def nominal(self) -> control.StateSpace:
@@ -373,28 +363,7 @@ class UncertainSystem:
             out.append((values, self.substitute(values)))
         return out
 
-    # -- composition ---------------------------------------------------------------------------
-    def __mul__(self, other):
-        return _binary(self, other, _series_k)
-
-    def __rmul__(self, other):
-        return _binary(other, self, _series_k)
-
-    def __add__(self, other):
-        return _binary(self, other, _parallel_k)
-
-    def __radd__(self, other):
-        return _binary(other, self, _parallel_k)
-
-    def __sub__(self, other):
-        return _binary(self, _negate(other), _parallel_k)
-
-    def __rsub__(self, other):
-        return _binary(other, _negate(self), _parallel_k)
-
-    def __neg__(self):
-        return _negate(self)
-
+    # -- composition beyond the operators ------------------------------------------------------
     def feedback(self, other=1, sign: int = -1) -> UncertainSystem:
         """Closed loop ``y = self (u + sign · other y)`` (as ``control.feedback``).
 
@@ -407,13 +376,8 @@ class UncertainSystem:
         """
         if sign not in (-1, 1):
             raise UncertaintyError(f"sign must be -1 or +1; got {sign!r}")
-        return _binary(
-            self,
-            other,
-            functools.partial(_feedback_k, sign=sign),
-            what="feedback",
-            names=("self", "other"),
-        )
+        path = as_lft(other, "other", dynamic=True)
+        return UncertainSystem._from_lft(kernel.feedback(self._lft, path, sign))
 
     def lower_lft(self, K) -> UncertainSystem:
         """``F_l(self, K)``: ``K`` reads the last ``K.ninputs`` outputs, drives the last inputs.
@@ -427,7 +391,7 @@ class UncertainSystem:
         >>> N.names, round(float(control.dcgain(N.substitute({"k": 3.0}))), 12)
         (('k',), 0.75)
         """
-        return _binary(self, K, _lower_k, what="lower LFT", names=("self", "K"))
+        return UncertainSystem._from_lft(kernel.lower(self._lft, as_lft(K, "K", dynamic=True)))
 
     def append(self, *others) -> UncertainSystem:
         """Block-diagonal concatenation with ``others`` (inputs and outputs stacked)."""
@@ -436,49 +400,26 @@ class UncertainSystem:
     def simplify(self) -> UncertainSystem:
         """An exact, smaller realisation: redundant states and repeated δ copies removed.
 
-        The system is the LFT of a constant matrix over ``diag(s⁻¹ I_n, Δ)``; the structured
-        reduction of :func:`robustctl.lft.reduce_lft` treats the integrators as one more repeated
-        scalar block, so it removes uncontrollable/unobservable states and the δ copies that an
-        interconnection duplicated (e.g. the same uncertain plant feeding two outputs) together,
-        without changing ``F_u(M, Δ)`` for any Δ. Full (ULTIDyn) blocks are kept whole. The
-        states of the result are an orthonormal change of basis of the kept ones; when no
-        uncertainty is left (e.g. ``G − G``) the result is a plain ``StateSpace``.
+        The system is the LFT of a constant matrix over ``diag(Δ, s⁻¹ I_n)``; the structured
+        reduction of :func:`~robustctl.uncertain.reduce_lft` treats the integrators as one more
+        repeated scalar block, so it removes uncontrollable/unobservable states and the δ copies
+        that an interconnection duplicated (e.g. the same uncertain plant read through two
+        different paths) together, without changing ``F_u(M, Δ)`` for any Δ. Full (ULTIDyn)
+        blocks are kept whole. The states of the result are an orthonormal change of basis of
+        the kept ones; when no uncertainty is left (e.g. ``G − G``) the result is a plain
+        ``StateSpace``.
 
         Examples
         --------
         >>> k = UReal("k", 2.0, percent=10)
         >>> G = k * control.tf([1], [1, 1])
-        >>> both = vstack(G, G)                 # two copies of the same uncertain plant
+        >>> W = control.tf([1], [1, 2])
+        >>> both = vstack(G, W * G)             # the plant read directly and through W
         >>> small = both.simplify()
         >>> both.nstates, both.blocks[0].rows, small.nstates, small.blocks[0].rows
-        (2, 2, 1, 1)
+        (3, 2, 2, 1)
         """
-        M, n = self.M, self.M.nstates
-        nu, ny = self._lft.n_delta
-        A = np.block([[M.A, M.B[:, :nu]], [M.C[:ny, :], M.D[:ny, :nu]]])
-        B = np.vstack([M.B[:, nu:], M.D[:ny, nu:]])
-        C = np.hstack([M.C[ny:, :], M.D[ny:, :nu]])
-        D = M.D[ny:, nu:]
-        sizes = [(n, n)] + [_block_size(e, k) for e, k in self._lft.elements]
-        full = [False] + [e.kind == "full" for e, _ in self._lft.elements]
-        if n == 0:
-            sizes, full = sizes[1:], full[1:]
-        Ar, Br, Cr, kept = reduce_lft(A, B, C, D, sizes, full)
-        n_new = kept[0] if n else 0
-        kept_delta = kept[1:] if n else kept
-        elements = tuple(
-            (e, k if e.kind != "full" else n_e)
-            for (e, n_e), k in zip(self._lft.elements, kept_delta, strict=True)
-            if k > 0
-        )
-        Mr = control.StateSpace(
-            Ar[:n_new, :n_new],
-            np.hstack([Ar[:n_new, n_new:], Br[:n_new]]),
-            np.vstack([Ar[n_new:, :n_new], Cr[:, :n_new]]),
-            np.block([[Ar[n_new:, n_new:], Br[n_new:]], [Cr[:, n_new:], D]]),
-            M.dt,
-        )
-        return UncertainSystem._wrap(_Lft(Mr, elements))
+        return UncertainSystem._from_lft(kernel.simplify(self._lft))
 
     def reorder(self, names: Sequence[str]) -> UncertainSystem:
         """The same system with its blocks (and Δ channels) in the order ``names``.
@@ -496,15 +437,7 @@ class UncertainSystem:
                 f"reorder needs each block name once: {sorted(self.names)}; got {names}"
             )
         index = {nm: k for k, nm in enumerate(self.names)}
-        rows, cols = self.blocks.delta_rows(), self.blocks.delta_cols()
-        nu, ny = self._lft.n_delta
-        ins = [i for nm in names for i in range(rows[index[nm]].start, rows[index[nm]].stop)]
-        outs = [i for nm in names for i in range(cols[index[nm]].start, cols[index[nm]].stop)]
-        ins = np.array(ins + list(range(nu, self.M.ninputs)), dtype=int)
-        outs = np.array(outs + list(range(ny, self.M.noutputs)), dtype=int)
-        M = self.M
-        M = control.StateSpace(M.A, M.B[:, ins], M.C[outs, :], M.D[np.ix_(outs, ins)], M.dt)
-        return UncertainSystem._wrap(_Lft(M, tuple(self._lft.elements[index[nm]] for nm in names)))
+        return UncertainSystem._from_lft(kernel.reorder(self._lft, [index[nm] for nm in names]))
 
     def __getitem__(self, key) -> UncertainSystem:
         """Subsystem ``G[rows, cols]`` of the external channels (the Δ channels are kept)."""
@@ -513,26 +446,10 @@ class UncertainSystem:
         p, m = self.shape
         rows = np.arange(p)[key[0]].reshape(-1)
         cols = np.arange(m)[key[1]].reshape(-1)
-        nu, ny = self._lft.n_delta
-        M = self.M
-        keep_in = np.concatenate([np.arange(nu), nu + cols]).astype(int)
-        keep_out = np.concatenate([np.arange(ny), ny + rows]).astype(int)
-        sub = control.StateSpace(
-            M.A, M.B[:, keep_in], M.C[keep_out, :], M.D[np.ix_(keep_out, keep_in)], M.dt
-        )
-        return UncertainSystem._wrap(_Lft(sub, self._lft.elements))
+        return UncertainSystem._from_lft(structured.index(self._lft, rows, cols))
 
 
 # -- helpers -------------------------------------------------------------------------------------
-def _as_umatrix_shape(A, label: str) -> int:
-    shape = A.shape if isinstance(A, UMatrix | ULTIDyn) else np.atleast_2d(np.asarray(A)).shape
-    if isinstance(A, UReal | UComplex):
-        shape = (1, 1)
-    if shape[0] != shape[1]:
-        raise DimensionError(f"{label} must be square (n × n); got shape {shape}")
-    return int(shape[0])
-
-
 def _at(part, k: int):
     arr = np.asarray(part)
     return arr[k] if arr.ndim == 3 else part
@@ -612,41 +529,20 @@ def _element_for(block: Block, name: str, elem) -> tuple:
     return (elem, block.repeats)
 
 
-def _to_lft(x, argname: str = "operand") -> _Lft:
-    if isinstance(x, UncertainSystem):
-        return x._lft
-    if isinstance(x, UMatrix | UReal | UComplex | ULTIDyn):
-        H = umat(x)
-        static = UncertainSystem.from_system_matrix(H, 0, dt=None)
-        return static._lft if isinstance(static, UncertainSystem) else _Lft(static, ())
-    return _Lft(as_statespace(x, argname), ())
-
-
-def _negate(x):
-    return _binary(-1.0, x, _series_k)
-
-
-def _binary(
-    a, b, connection, *, what: str = "interconnection", names=("left operand", "right operand")
-):
-    """``connect`` on anything that converts to an LFT; an UncertainSystem (or StateSpace)."""
-    la, lb = _to_lft(a, names[0]), _to_lft(b, names[1])
-    return UncertainSystem._wrap(connect(la, lb, connection, what=what))
-
-
 def _fold(systems, connection, what: str):
     if not systems:
         raise DimensionError(f"{what} needs at least one system")
-    if len(systems) == 1:
-        return UncertainSystem._wrap(_to_lft(systems[0]))
-    out = systems[0]
-    for s in systems[1:]:
-        out = _binary(out, s, connection, what=what)
-    return out
+    out = as_lft(systems[0], "systems[0]", dynamic=True)
+    for i, s in enumerate(systems[1:], start=1):
+        out = connection(out, as_lft(s, f"systems[{i}]", dynamic=True))
+    return UncertainSystem._from_lft(out)
 
 
 def append(*systems):
     """Block-diagonal concatenation of (uncertain) systems: inputs and outputs stacked.
+
+    Plain LTI systems, matrices and numbers give a plain ``StateSpace``; a system that occurs
+    twice keeps its own copy per block (``diag(G, G)`` needs both).
 
     Examples
     --------
@@ -654,14 +550,28 @@ def append(*systems):
     >>> append(k, 2.0, k).blocks                 # k used twice: one block, repeated
     BlockStructure([('real', 2)])
     """
-    return _fold(list(systems), _append_k, "append")
+    return _fold(list(systems), structured.append, "append")
 
 
 def hstack(*systems):
-    """``[G1, G2, …]``: inputs stacked, outputs summed."""
-    return _fold(list(systems), _hstack_k, "hstack")
+    """``[G1, G2, …]``: inputs stacked, outputs summed (an operand that recurs enters once).
+
+    Examples
+    --------
+    >>> G = UReal("k", 1.0, percent=10) * control.tf([1], [1, 1])
+    >>> both = hstack(G, -G)                     # G · [1, −1]: G once
+    >>> both.nstates, both.blocks
+    (1, BlockStructure([('real', 1)]))
+    """
+    return _fold(list(systems), structured.hstack, "hstack")
 
 
 def vstack(*systems):
-    """``[G1; G2; …]``: the same input to each, outputs stacked."""
-    return _fold(list(systems), _vstack_k, "vstack")
+    """``[G1; G2; …]``: the same input to each, outputs stacked (a recurring operand enters once).
+
+    Examples
+    --------
+    >>> vstack(control.tf([1], [1, 1]), 2.0).D.tolist()
+    [[0.0], [2.0]]
+    """
+    return _fold(list(systems), structured.vstack, "vstack")
