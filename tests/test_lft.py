@@ -12,7 +12,9 @@ from robustctl.errors import DimensionError
 from robustctl.lft import (
     append,
     as_statespace,
+    close_loop_matrix,
     close_static_loop,
+    common_timebase,
     lft_lower,
     lft_upper,
     loop_singularity,
@@ -135,6 +137,33 @@ def test_close_static_loop_checks_shapes():
 def test_append_rejects_mixed_time_bases():
     with pytest.raises(DimensionError, match="time bases"):
         append(control.ss(-1, 1, 1, 0), control.ss(0.5, 1, 1, 0, 0.1))
+    assert common_timebase([as_statespace(1.0), control.ss(0.5, 1, 1, 0, 0.1)]) == 0.1
+    with pytest.raises(DimensionError, match="time bases"):
+        common_timebase([control.ss(-1, 1, 1, 0), control.ss(0.5, 1, 1, 0, 0.1)])
+
+
+@settings(max_examples=10, deadline=None)
+@given(SEEDS)
+def test_close_loop_matrix_is_close_static_loop_on_the_packed_matrix(seed):
+    """The packed form runs the same formula: the same numbers, to the last bit, and an A that
+    is not square (an LFT's Δ channels and states) passes through the same way."""
+    rng = np.random.default_rng(seed)
+    G = _random_ss(rng, 3, 2, 2)
+    K1, K2 = 0.3 * rng.standard_normal((2, 2)), rng.standard_normal((2, 1))
+    K3, K4 = rng.standard_normal((1, 2)), rng.standard_normal((1, 1))
+    cl = close_static_loop(G, K1, K2, K3, K4)
+    packed = close_loop_matrix(np.block([[G.A, G.B], [G.C, G.D]]), (3, 3), K1, K2, K3, K4)
+    np.testing.assert_array_equal(packed, np.block([[cl.A, cl.B], [cl.C, cl.D]]))
+    wide = np.hstack(
+        [
+            np.block([[G.A, G.B], [G.C, G.D]])[:, :3],
+            rng.standard_normal((5, 1)),
+            np.block([[G.B], [G.D]]),
+        ]
+    )
+    closed = close_loop_matrix(wide, (3, 4), K1, K2, K3, K4)
+    np.testing.assert_array_equal(closed[:3, :3], cl.A)
+    np.testing.assert_array_equal(closed[3:, 4:], cl.D)
 
 
 # -- well-posedness: scale invariant, still refusing singular loops -------------------------------

@@ -30,9 +30,8 @@ import numpy as np
 
 from ..errors import DimensionError, UncertaintyError
 from ..lft import as_statespace
-from . import _kernel as kernel
-from . import _structured as structured
-from ._kernel import Lft
+from ._kernel import Lft, constant, inv, matmul, of_statespace
+from ._structured import add, append, postmul, premul, scale
 
 __all__ = ["Operand", "as_lft", "is_system", "wrap"]
 
@@ -91,7 +90,7 @@ class Operand(ABC):
         return _binary(other, self, _div)
 
     def __neg__(self):
-        return wrap(structured.scale(self._as_lft(), -1.0), dynamic=self._is_system)
+        return wrap(scale(self._as_lft(), -1.0), dynamic=self._is_system)
 
     def __pos__(self):
         return wrap(self._as_lft(), dynamic=self._is_system)
@@ -102,10 +101,10 @@ class Operand(ABC):
                 f"only integer powers of uncertain quantities are exact LFTs; got {n!r}"
             )
         lft = self._as_lft()
-        base = lft if n >= 0 else kernel.inv(lft)
+        base = lft if n >= 0 else inv(lft)
         if base.shape[0] != base.shape[1]:
             raise DimensionError(f"a power needs a square quantity; got shape {base.shape}")
-        out = kernel.constant(np.eye(base.shape[0]))
+        out = constant(np.eye(base.shape[0]))
         for _ in range(abs(int(n))):
             out = _product(out, base)
         return wrap(out, dynamic=self._is_system)
@@ -133,7 +132,7 @@ def as_lft(x, argname: str, *, dynamic: bool) -> Lft:
             )
         return x._as_lft()
     if dynamic:
-        return kernel.of_statespace(as_statespace(x, argname))
+        return of_statespace(as_statespace(x, argname))
     if isinstance(x, bool) or not isinstance(x, Number | np.ndarray | list | tuple):
         raise UncertaintyError(f"cannot combine an uncertain quantity with {type(x).__name__}")
     D = np.atleast_2d(np.asarray(x))
@@ -143,7 +142,7 @@ def as_lft(x, argname: str, *, dynamic: bool) -> Lft:
         )
     if not np.all(np.isfinite(D)):
         raise UncertaintyError("a constant in uncertain arithmetic has NaN or infinite entries")
-    return kernel.constant(D)
+    return constant(D)
 
 
 def wrap(lft: Lft, *, dynamic: bool):
@@ -168,11 +167,11 @@ def _add(la: Lft, lb: Lft) -> Lft:
             lb = _spread(lb, la.shape)
         elif _static_scalar(la):
             la = _spread(la, lb.shape)
-    return structured.add(la, lb)
+    return add(la, lb)
 
 
 def _sub(la: Lft, lb: Lft) -> Lft:
-    return _add(la, structured.scale(lb, -1.0))
+    return _add(la, scale(lb, -1.0))
 
 
 def _mul(la: Lft, lb: Lft) -> Lft:
@@ -187,14 +186,14 @@ def _mul(la: Lft, lb: Lft) -> Lft:
 def _product(la: Lft, lb: Lft) -> Lft:
     """``@``: by a constant a structured scaling (shared operands stay visible), else series."""
     if la.is_constant:
-        return structured.premul(la, lb)
+        return premul(la, lb)
     if lb.is_constant:
-        return structured.postmul(la, lb)
-    return kernel.matmul(la, lb)
+        return postmul(la, lb)
+    return matmul(la, lb)
 
 
 def _div(la: Lft, lb: Lft) -> Lft:
-    return _mul(la, kernel.inv(lb))
+    return _mul(la, inv(lb))
 
 
 def _scalar_times(s: Lft, X: Lft) -> Lft:
@@ -203,11 +202,11 @@ def _scalar_times(s: Lft, X: Lft) -> Lft:
     p, m = X.shape
     diag = s
     for _ in range(min(p, m) - 1):
-        diag = structured.append(diag, s)
+        diag = append(diag, s)
     return _product(diag, X) if p <= m else _product(X, diag)
 
 
 def _spread(c: Lft, shape: tuple[int, int]) -> Lft:
     """``ones(p, 1) · c · ones(1, m)``: the scalar c in every entry, entering once."""
-    row = structured.postmul(c, kernel.constant(np.ones((1, shape[1]))))
-    return structured.premul(kernel.constant(np.ones((shape[0], 1))), row)
+    row = postmul(c, constant(np.ones((1, shape[1]))))
+    return premul(constant(np.ones((shape[0], 1))), row)

@@ -32,8 +32,14 @@ import numpy as np
 import scipy.linalg
 
 from ..lft import blkdiag
-from . import _kernel as kernel
-from ._kernel import Lft
+from ._kernel import Lft, constant
+from ._kernel import add as direct_add
+from ._kernel import append as direct_append
+from ._kernel import hstack as direct_hstack
+from ._kernel import index as direct_index
+from ._kernel import matmul as direct_matmul
+from ._kernel import scale as direct_scale
+from ._kernel import vstack as direct_vstack
 
 __all__ = [
     "Form",
@@ -84,7 +90,7 @@ def add(la: Lft, lb: Lft) -> Lft:
     def embed(fa: Form, fb: Form) -> Form:
         return Form(fa.offset + fb.offset, fa.terms + fb.terms)
 
-    return _binary(la, lb, kernel.add, embed)
+    return _binary(la, lb, direct_add, embed)
 
 
 def hstack(la: Lft, lb: Lft) -> Lft:
@@ -98,7 +104,7 @@ def hstack(la: Lft, lb: Lft) -> Lft:
             + tuple(_pad(t, cols=(ma, 0)) for t in fb.terms),
         )
 
-    return _binary(la, lb, kernel.hstack, embed)
+    return _binary(la, lb, direct_hstack, embed)
 
 
 def vstack(la: Lft, lb: Lft) -> Lft:
@@ -112,7 +118,7 @@ def vstack(la: Lft, lb: Lft) -> Lft:
             + tuple(_pad(t, rows=(pa, 0)) for t in fb.terms),
         )
 
-    return _binary(la, lb, kernel.vstack, embed)
+    return _binary(la, lb, direct_vstack, embed)
 
 
 def append(la: Lft, lb: Lft) -> Lft:
@@ -126,7 +132,7 @@ def append(la: Lft, lb: Lft) -> Lft:
             + tuple(_pad(t, rows=(pa, 0), cols=(ma, 0)) for t in fb.terms),
         )
 
-    return _binary(la, lb, kernel.append, embed)
+    return _binary(la, lb, direct_append, embed)
 
 
 def _pad(t: Term, rows=(0, 0), cols=(0, 0)) -> Term:
@@ -189,22 +195,22 @@ def _factor(group: list[Term]) -> list[Term]:
 def _build(form: Form, dt) -> Lft:
     """``offset + [L_1 …] · diag(leaves) · [R_1; …]`` from the kernel's own interconnections."""
     if not form.terms:
-        return dataclasses.replace(kernel.constant(form.offset, dt), form=form)
+        return dataclasses.replace(constant(form.offset, dt), form=form)
     body = form.terms[0].leaf
     for t in form.terms[1:]:
-        body = kernel.append(body, t.leaf)
-    left = kernel.constant(np.hstack([t.left for t in form.terms]))
-    right = kernel.constant(np.vstack([t.right for t in form.terms]))
-    out = kernel.matmul(left, kernel.matmul(body, right))
+        body = direct_append(body, t.leaf)
+    left = constant(np.hstack([t.left for t in form.terms]))
+    right = constant(np.vstack([t.right for t in form.terms]))
+    out = direct_matmul(left, direct_matmul(body, right))
     if np.any(form.offset != 0):
-        out = kernel.add(out, kernel.constant(form.offset))
+        out = direct_add(out, constant(form.offset))
     return dataclasses.replace(out, form=form)
 
 
 # -- unary: constant factors and sub-matrices -----------------------------------------------------
 def premul(lc: Lft, lft: Lft) -> Lft:
     """``c · lft`` for a constant matrix ``c`` (the LFT ``lc``)."""
-    out = kernel.matmul(lc, lft)  # checks the shapes
+    out = direct_matmul(lc, lft)  # checks the shapes
     c, f = lc.M, form_of(lft)
     form = Form(c @ f.offset, tuple(Term(c @ t.left, t.leaf, t.right) for t in f.terms))
     return dataclasses.replace(out, form=form)
@@ -212,7 +218,7 @@ def premul(lc: Lft, lft: Lft) -> Lft:
 
 def postmul(lft: Lft, lc: Lft) -> Lft:
     """``lft · c`` for a constant matrix ``c`` (the LFT ``lc``)."""
-    out = kernel.matmul(lft, lc)  # checks the shapes
+    out = direct_matmul(lft, lc)  # checks the shapes
     c, f = lc.M, form_of(lft)
     form = Form(f.offset @ c, tuple(Term(t.left, t.leaf, t.right @ c) for t in f.terms))
     return dataclasses.replace(out, form=form)
@@ -222,7 +228,7 @@ def scale(lft: Lft, c: complex) -> Lft:
     """``c · lft`` for a number ``c``."""
     f = form_of(lft)
     form = Form(c * f.offset, tuple(Term(c * t.left, t.leaf, t.right) for t in f.terms))
-    return dataclasses.replace(kernel.scale(lft, c), form=form)
+    return dataclasses.replace(direct_scale(lft, c), form=form)
 
 
 def index(lft: Lft, rows: np.ndarray, cols: np.ndarray) -> Lft:
@@ -232,4 +238,4 @@ def index(lft: Lft, rows: np.ndarray, cols: np.ndarray) -> Lft:
         f.offset[np.ix_(rows, cols)],
         tuple(Term(t.left[rows], t.leaf, t.right[:, cols]) for t in f.terms),
     )
-    return dataclasses.replace(kernel.index(lft, rows, cols), form=form)
+    return dataclasses.replace(direct_index(lft, rows, cols), form=form)

@@ -11,10 +11,12 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..errors import DimensionError, UncertaintyError
-from . import _kernel as kernel
-from . import _structured as structured
 from ._algebra import Operand, as_lft
-from ._kernel import Lft
+from ._kernel import Lft, blocks_text, element_block_structure, evaluate, make
+from ._kernel import inv as kernel_inv
+from ._structured import hstack as hstack_lfts
+from ._structured import index as index_lft
+from ._structured import vstack as vstack_lfts
 from .blocks import BlockStructure
 
 __all__ = ["UMatrix", "umat"]
@@ -46,7 +48,7 @@ class UMatrix(Operand, wraps="static"):
     __slots__ = ("_lft",)
 
     def __init__(self, M, elements: Sequence[tuple], shape) -> None:
-        lft = kernel.make(M, elements)
+        lft = make(M, elements)
         nu, ny = lft.n_delta
         p, m = (int(s) for s in shape)
         if lft.M.shape != (ny + p, nu + m):
@@ -78,7 +80,7 @@ class UMatrix(Operand, wraps="static"):
         return cls._from_lft(as_lft(value, "value", dynamic=False))
 
     def __repr__(self) -> str:
-        return f"UMatrix(shape={self.shape}, blocks=[{kernel.blocks_text(self.elements)}])"
+        return f"UMatrix(shape={self.shape}, blocks=[{blocks_text(self.elements)}])"
 
     # -- parts -----------------------------------------------------------------------------------
     @property
@@ -109,7 +111,7 @@ class UMatrix(Operand, wraps="static"):
     @property
     def blocks(self) -> BlockStructure:
         """Block structure of Δ, named by element."""
-        return kernel.element_block_structure(self.elements)
+        return element_block_structure(self.elements)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -120,7 +122,7 @@ class UMatrix(Operand, wraps="static"):
 
         ``values`` maps names to physical values (``normalized=True``: to normalised δ / Δ_n).
         """
-        return kernel.evaluate(self._lft, values, normalized=normalized)
+        return evaluate(self._lft, values, normalized=normalized)
 
     # -- algebra beyond the operators ------------------------------------------------------------
     def inv(self) -> UMatrix:
@@ -138,7 +140,7 @@ class UMatrix(Operand, wraps="static"):
             uncertainty set that the search finds (each element on its own; for up to 10 real
             ones, the segments to the vertices of their box).
         """
-        return UMatrix._from_lft(kernel.inv(self._lft))
+        return UMatrix._from_lft(kernel_inv(self._lft))
 
     def __getitem__(self, key) -> UMatrix:
         """Rows and columns of the matrix (two indices, e.g. ``X[0, 1:3]``)."""
@@ -146,19 +148,15 @@ class UMatrix(Operand, wraps="static"):
             raise DimensionError("index an uncertain matrix with two indices, e.g. X[0, 1:3]")
         rows = np.arange(self.shape[0])[key[0]].reshape(-1)
         cols = np.arange(self.shape[1])[key[1]].reshape(-1)
-        return UMatrix._from_lft(structured.index(self._lft, rows, cols))
+        return UMatrix._from_lft(index_lft(self._lft, rows, cols))
 
     def hstack(self, other) -> UMatrix:
         """``[self, other]``."""
-        return UMatrix._from_lft(
-            structured.hstack(self._lft, as_lft(other, "other", dynamic=False))
-        )
+        return UMatrix._from_lft(hstack_lfts(self._lft, as_lft(other, "other", dynamic=False)))
 
     def vstack(self, other) -> UMatrix:
         """``[self; other]``."""
-        return UMatrix._from_lft(
-            structured.vstack(self._lft, as_lft(other, "other", dynamic=False))
-        )
+        return UMatrix._from_lft(vstack_lfts(self._lft, as_lft(other, "other", dynamic=False)))
 
 
 def umat(entries) -> UMatrix:
@@ -180,9 +178,9 @@ def umat(entries) -> UMatrix:
     for i, row in enumerate(entries):
         acc = as_lft(row[0], f"entries[{i}][0]", dynamic=False)
         for j, item in enumerate(row[1:], start=1):
-            acc = structured.hstack(acc, as_lft(item, f"entries[{i}][{j}]", dynamic=False))
+            acc = hstack_lfts(acc, as_lft(item, f"entries[{i}][{j}]", dynamic=False))
         rows.append(acc)
     out = rows[0]
     for r in rows[1:]:
-        out = structured.vstack(out, r)
+        out = vstack_lfts(out, r)
     return UMatrix._from_lft(out)

@@ -41,10 +41,25 @@ import numpy as np
 from ..errors import DimensionError, UncertaintyError
 from ..lft import append as ss_append
 from ..lft import as_statespace, lft_upper
-from . import _kernel as kernel
-from . import _structured as structured
 from ._algebra import Operand, as_lft
-from ._kernel import Lft, merge_elements, normalized_deltas
+from ._kernel import (
+    Lft,
+    delta_size,
+    element_block_structure,
+    make,
+    merge_elements,
+    normalized_deltas,
+    of_statespace,
+    to_statespace,
+)
+from ._kernel import feedback as kernel_feedback
+from ._kernel import lower as kernel_lower
+from ._kernel import reorder as kernel_reorder
+from ._kernel import simplify as kernel_simplify
+from ._structured import append as append_lfts
+from ._structured import hstack as hstack_lfts
+from ._structured import index as index_lft
+from ._structured import vstack as vstack_lfts
 from .blocks import Block, BlockStructure
 from .elements import UComplex, ULTIDyn, UReal
 from .matrix import UMatrix, umat
@@ -92,14 +107,14 @@ class UncertainSystem(Operand, wraps="dynamic"):
         merged, _, _ = merge_elements(parsed)
         if len(merged) != len(parsed):
             raise UncertaintyError(f"block names must be unique; got {[e.name for e, _ in parsed]}")
-        nu, ny = kernel.delta_size(parsed)
+        nu, ny = delta_size(parsed)
         if M.ninputs < nu or M.noutputs < ny:
             raise DimensionError(
                 f"M has {M.ninputs} inputs and {M.noutputs} outputs but the blocks need "
                 f"{nu} u_Δ inputs "
                 f"and {ny} y_Δ outputs (Δ channels first); check M or the block sizes"
             )
-        object.__setattr__(self, "_lft", kernel.of_statespace(M, tuple(parsed)))
+        object.__setattr__(self, "_lft", of_statespace(M, tuple(parsed)))
         object.__setattr__(self, "_ss", M)
 
     def __setattr__(self, key, value):
@@ -108,7 +123,7 @@ class UncertainSystem(Operand, wraps="dynamic"):
     @classmethod
     def _from_lft(cls, lft: Lft) -> UncertainSystem | control.StateSpace:
         """The system around a kernel LFT; a plain StateSpace when no block is left."""
-        ss = kernel.to_statespace(lft)
+        ss = to_statespace(lft)
         if not lft.elements:
             return ss
         obj = object.__new__(cls)
@@ -156,7 +171,7 @@ class UncertainSystem(Operand, wraps="dynamic"):
                 f"the uncertain matrices do not fit {n} states (H is {static.shape})"
             )
         # the first n external channels of H become the states: the same array, read as a system
-        return cls._from_lft(kernel.make(static.M, static.elements, n, dt))
+        return cls._from_lft(make(static.M, static.elements, n, dt))
 
     # -- the parts ---------------------------------------------------------------------------
     @property
@@ -167,7 +182,7 @@ class UncertainSystem(Operand, wraps="dynamic"):
     @property
     def blocks(self) -> BlockStructure:
         """The Δ blocks, in channel order, named."""
-        return kernel.element_block_structure(self._lft.elements)
+        return element_block_structure(self._lft.elements)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -377,7 +392,7 @@ class UncertainSystem(Operand, wraps="dynamic"):
         if sign not in (-1, 1):
             raise UncertaintyError(f"sign must be -1 or +1; got {sign!r}")
         path = as_lft(other, "other", dynamic=True)
-        return UncertainSystem._from_lft(kernel.feedback(self._lft, path, sign))
+        return UncertainSystem._from_lft(kernel_feedback(self._lft, path, sign))
 
     def lower_lft(self, K) -> UncertainSystem:
         """``F_l(self, K)``: ``K`` reads the last ``K.ninputs`` outputs, drives the last inputs.
@@ -391,7 +406,7 @@ class UncertainSystem(Operand, wraps="dynamic"):
         >>> N.names, round(float(control.dcgain(N.substitute({"k": 3.0}))), 12)
         (('k',), 0.75)
         """
-        return UncertainSystem._from_lft(kernel.lower(self._lft, as_lft(K, "K", dynamic=True)))
+        return UncertainSystem._from_lft(kernel_lower(self._lft, as_lft(K, "K", dynamic=True)))
 
     def append(self, *others) -> UncertainSystem:
         """Block-diagonal concatenation with ``others`` (inputs and outputs stacked)."""
@@ -419,7 +434,7 @@ class UncertainSystem(Operand, wraps="dynamic"):
         >>> both.nstates, both.blocks[0].rows, small.nstates, small.blocks[0].rows
         (3, 2, 2, 1)
         """
-        return UncertainSystem._from_lft(kernel.simplify(self._lft))
+        return UncertainSystem._from_lft(kernel_simplify(self._lft))
 
     def reorder(self, names: Sequence[str]) -> UncertainSystem:
         """The same system with its blocks (and Δ channels) in the order ``names``.
@@ -437,7 +452,7 @@ class UncertainSystem(Operand, wraps="dynamic"):
                 f"reorder needs each block name once: {sorted(self.names)}; got {names}"
             )
         index = {nm: k for k, nm in enumerate(self.names)}
-        return UncertainSystem._from_lft(kernel.reorder(self._lft, [index[nm] for nm in names]))
+        return UncertainSystem._from_lft(kernel_reorder(self._lft, [index[nm] for nm in names]))
 
     def __getitem__(self, key) -> UncertainSystem:
         """Subsystem ``G[rows, cols]`` of the external channels (the Δ channels are kept)."""
@@ -446,7 +461,7 @@ class UncertainSystem(Operand, wraps="dynamic"):
         p, m = self.shape
         rows = np.arange(p)[key[0]].reshape(-1)
         cols = np.arange(m)[key[1]].reshape(-1)
-        return UncertainSystem._from_lft(structured.index(self._lft, rows, cols))
+        return UncertainSystem._from_lft(index_lft(self._lft, rows, cols))
 
 
 # -- helpers -------------------------------------------------------------------------------------
@@ -550,7 +565,7 @@ def append(*systems):
     >>> append(k, 2.0, k).blocks                 # k used twice: one block, repeated
     BlockStructure([('real', 2)])
     """
-    return _fold(list(systems), structured.append, "append")
+    return _fold(list(systems), append_lfts, "append")
 
 
 def hstack(*systems):
@@ -563,7 +578,7 @@ def hstack(*systems):
     >>> both.nstates, both.blocks
     (1, BlockStructure([('real', 1)]))
     """
-    return _fold(list(systems), structured.hstack, "hstack")
+    return _fold(list(systems), hstack_lfts, "hstack")
 
 
 def vstack(*systems):
@@ -574,4 +589,4 @@ def vstack(*systems):
     >>> vstack(control.tf([1], [1, 1]), 2.0).D.tolist()
     [[0.0], [2.0]]
     """
-    return _fold(list(systems), structured.vstack, "vstack")
+    return _fold(list(systems), vstack_lfts, "vstack")
