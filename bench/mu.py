@@ -18,8 +18,8 @@ import cvxpy as cp
 import numpy as np
 
 from robustctl import system_response
-from robustctl.blocks import BlockStructure
 from robustctl.mu import mussv
+from robustctl.uncertain import BlockStructure
 
 
 def problem():

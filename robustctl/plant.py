@@ -24,9 +24,9 @@ import control as ct
 import numpy as np
 
 from ._validate import finite_lti
-from .blocks import BlockStructure
 from .errors import DimensionError
 from .lft import lft_lower
+from .uncertain.blocks import BlockStructure
 
 __all__ = ["GeneralizedPlant", "Partition", "as_generalized_plant", "partition"]
 

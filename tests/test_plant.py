@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from robustctl import GeneralizedPlant, Partition, hinfsyn, musyn, robust_analysis
-from robustctl.blocks import BlockStructure
 from robustctl.dk.examples import distillation_problem
 from robustctl.errors import DimensionError
 from robustctl.lft import lft_lower, lft_upper
 from robustctl.mu import worst_case_gain_curve
 from robustctl.plant import partition
+from robustctl.uncertain import BlockStructure
 
 # G = 1/(s + 1), complex input uncertainty of weight 0.5, z = 0.5 (G (u + u_Δ) + w), y = −(…):
 # inputs (u_Δ, w, u), outputs (y_Δ, z, y) (the musyn docstring's example)

@@ -28,13 +28,12 @@ import control as ct
 import numpy as np
 import scipy.linalg as sla
 
-from robustctl.blocks import BlockStructure
 from robustctl.errors import DimensionError
 from robustctl.hinf import HinfResult, augw, hinfsyn, performance_weight
 from robustctl.hinf.assumptions import check_assumptions
 from robustctl.metrics import LoopMetrics, StepMetrics, loop_metrics, step_metrics
 from robustctl.plant import GeneralizedPlant
-from robustctl.usys import UncertainSystem
+from robustctl.uncertain import BlockStructure, UncertainSystem
 
 from .model import joint_model, uncertain_joint_model
 

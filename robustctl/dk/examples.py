@@ -5,8 +5,8 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
-from ..blocks import BlockStructure
 from ..plant import GeneralizedPlant
+from ..uncertain import BlockStructure
 
 __all__ = ["distillation_problem"]
 

@@ -34,7 +34,6 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from ..blocks import BlockStructure
 from ..errors import AssumptionError, DimensionError, InfeasibleError, SolverError
 from ..frequency import log_grid, system_response
 from ..hinf import hinfsyn
@@ -42,6 +41,7 @@ from ..lft import as_statespace, lft_lower
 from ..mu import mussv, robust_analysis
 from ..plant import GeneralizedPlant, as_generalized_plant
 from ..stability import pole_stability
+from ..uncertain import BlockStructure
 from .result import DKIteration, DKResult
 from .scaling import ScalingFit, augmented_scalings, channel_groups, fit_dscales, scaled_plant
 

@@ -23,8 +23,8 @@ import numpy as np
 
 from .._backends import require
 from .._threads import single_blas_thread
-from ..blocks import BlockStructure
 from ..errors import DimensionError
+from ..uncertain import BlockStructure
 from .fit import MagnitudeFit, fit_magnitude
 
 __all__ = [

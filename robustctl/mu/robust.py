@@ -17,10 +17,10 @@ import control
 import numpy as np
 
 from .._validate import finite_lti, frequencies
-from ..blocks import BlockStructure
 from ..errors import AssumptionError, DimensionError
 from ..plant import GeneralizedPlant
 from ..stability import stability
+from ..uncertain import BlockStructure
 from .bounds import as_structure
 from .sweep import MuResult, mussv
 
