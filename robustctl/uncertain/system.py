@@ -39,6 +39,7 @@ import control
 import numpy as np
 
 from ..errors import DimensionError, UncertaintyError
+from ..frequency import system_response
 from ..lft import append as ss_append
 from ..lft import as_statespace, lft_upper
 from ._algebra import Operand, as_lft
@@ -291,12 +292,12 @@ class UncertainSystem(Operand, wraps="dynamic"):
         (1+0.5j)
         """
         omega = np.atleast_1d(np.asarray(omega, dtype=float))
-        Mjw = np.moveaxis(self.M(1j * omega, squeeze=False), -1, 0)
+        Mjw = system_response(self.M, omega, method="control")
         deltas = normalized_deltas(self._lft.elements, values or {}, normalized=normalized)
         parts = []
         for (elem, _), d in zip(self._lft.elements, deltas, strict=True):
             if elem.kind == "full" and isinstance(d, control.InputOutputSystem):
-                d = np.moveaxis(as_statespace(d)(1j * omega, squeeze=False), -1, 0)
+                d = system_response(as_statespace(d), omega, method="control")
             parts.append(d)
         Delta = np.stack(
             [self.blocks.assemble([_at(p, k) for p in parts]) for k in range(len(omega))]
