@@ -57,7 +57,6 @@ __all__ = [
     "element_block_structure",
     "evaluate",
     "feedback",
-    "hstack",
     "index",
     "inv",
     "lower",
@@ -70,8 +69,8 @@ __all__ = [
     "reorder",
     "scale",
     "simplify",
+    "stack",
     "to_statespace",
-    "vstack",
 ]
 
 
@@ -310,30 +309,20 @@ def matmul(la: Lft, lb: Lft) -> Lft:
     return _combine(la, lb, A, np.vstack([Bp @ Dq, Bq]), np.hstack([Cp, Dp @ Cq]), Dp @ Dq)
 
 
-def hstack(la: Lft, lb: Lft) -> Lft:
-    """``[a, b]``: inputs stacked, outputs summed."""
-    if la.shape[0] != lb.shape[0]:
+def stack(la: Lft, lb: Lft, axis: int) -> Lft:
+    """``[a, b]`` (``axis = 1``: inputs stacked, outputs summed) or ``[a; b]`` (``axis = 0``:
+    the same input to both, outputs stacked)."""
+    name, kept = ("hstack", "output (row)") if axis else ("vstack", "input (column)")
+    if la.shape[1 - axis] != lb.shape[1 - axis]:
         raise DimensionError(
-            f"hstack needs equal output (row) counts; got shapes {la.shape} and {lb.shape}"
+            f"{name} needs equal {kept} counts; got shapes {la.shape} and {lb.shape}"
         )
     A1, B1, C1, D1 = la.parts()
     A2, B2, C2, D2 = lb.parts()
-    return _combine(
-        la, lb, blkdiag(A1, A2), blkdiag(B1, B2), np.hstack([C1, C2]), np.hstack([D1, D2])
-    )
-
-
-def vstack(la: Lft, lb: Lft) -> Lft:
-    """``[a; b]``: the same input to both, outputs stacked."""
-    if la.shape[1] != lb.shape[1]:
-        raise DimensionError(
-            f"vstack needs equal input (column) counts; got shapes {la.shape} and {lb.shape}"
-        )
-    A1, B1, C1, D1 = la.parts()
-    A2, B2, C2, D2 = lb.parts()
-    return _combine(
-        la, lb, blkdiag(A1, A2), np.vstack([B1, B2]), blkdiag(C1, C2), np.vstack([D1, D2])
-    )
+    join = np.hstack if axis else np.vstack
+    B = blkdiag(B1, B2) if axis else join([B1, B2])
+    C = join([C1, C2]) if axis else blkdiag(C1, C2)
+    return _combine(la, lb, blkdiag(A1, A2), B, C, join([D1, D2]))
 
 
 def append(la: Lft, lb: Lft) -> Lft:

@@ -35,11 +35,10 @@ from ..lft import blkdiag
 from ._kernel import Lft, constant
 from ._kernel import add as direct_add
 from ._kernel import append as direct_append
-from ._kernel import hstack as direct_hstack
 from ._kernel import index as direct_index
 from ._kernel import matmul as direct_matmul
 from ._kernel import scale as direct_scale
-from ._kernel import vstack as direct_vstack
+from ._kernel import stack as direct_stack
 
 __all__ = [
     "Form",
@@ -47,12 +46,11 @@ __all__ = [
     "add",
     "append",
     "form_of",
-    "hstack",
     "index",
     "postmul",
     "premul",
     "scale",
-    "vstack",
+    "stack",
 ]
 
 
@@ -93,32 +91,19 @@ def add(la: Lft, lb: Lft) -> Lft:
     return _binary(la, lb, direct_add, embed)
 
 
-def hstack(la: Lft, lb: Lft) -> Lft:
-    """``[a, b]``."""
-    ma, mb = la.shape[1], lb.shape[1]
+def stack(la: Lft, lb: Lft, axis: int) -> Lft:
+    """``[a, b]`` (``axis = 1``) or ``[a; b]`` (``axis = 0``)."""
+    na, nb = la.shape[axis], lb.shape[axis]
+    side = "cols" if axis else "rows"
 
     def embed(fa: Form, fb: Form) -> Form:
         return Form(
-            np.hstack([fa.offset, fb.offset]),
-            tuple(_pad(t, cols=(0, mb)) for t in fa.terms)
-            + tuple(_pad(t, cols=(ma, 0)) for t in fb.terms),
+            (np.hstack if axis else np.vstack)([fa.offset, fb.offset]),
+            tuple(_pad(t, **{side: (0, nb)}) for t in fa.terms)
+            + tuple(_pad(t, **{side: (na, 0)}) for t in fb.terms),
         )
 
-    return _binary(la, lb, direct_hstack, embed)
-
-
-def vstack(la: Lft, lb: Lft) -> Lft:
-    """``[a; b]``."""
-    pa, pb = la.shape[0], lb.shape[0]
-
-    def embed(fa: Form, fb: Form) -> Form:
-        return Form(
-            np.vstack([fa.offset, fb.offset]),
-            tuple(_pad(t, rows=(0, pb)) for t in fa.terms)
-            + tuple(_pad(t, rows=(pa, 0)) for t in fb.terms),
-        )
-
-    return _binary(la, lb, direct_vstack, embed)
+    return _binary(la, lb, lambda a, b: direct_stack(a, b, axis), embed)
 
 
 def append(la: Lft, lb: Lft) -> Lft:

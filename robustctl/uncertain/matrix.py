@@ -14,9 +14,8 @@ from ..errors import DimensionError, UncertaintyError
 from ._algebra import Operand, as_lft
 from ._kernel import Lft, blocks_text, element_block_structure, evaluate, make
 from ._kernel import inv as kernel_inv
-from ._structured import hstack as hstack_lfts
 from ._structured import index as index_lft
-from ._structured import vstack as vstack_lfts
+from ._structured import stack as stack_lfts
 from .blocks import BlockStructure
 
 __all__ = ["UMatrix", "umat"]
@@ -152,11 +151,11 @@ class UMatrix(Operand, wraps="static"):
 
     def hstack(self, other) -> UMatrix:
         """``[self, other]``."""
-        return UMatrix._from_lft(hstack_lfts(self._lft, as_lft(other, "other", dynamic=False)))
+        return UMatrix._from_lft(stack_lfts(self._lft, as_lft(other, "other", dynamic=False), 1))
 
     def vstack(self, other) -> UMatrix:
         """``[self; other]``."""
-        return UMatrix._from_lft(vstack_lfts(self._lft, as_lft(other, "other", dynamic=False)))
+        return UMatrix._from_lft(stack_lfts(self._lft, as_lft(other, "other", dynamic=False), 0))
 
 
 def umat(entries) -> UMatrix:
@@ -178,9 +177,9 @@ def umat(entries) -> UMatrix:
     for i, row in enumerate(entries):
         acc = as_lft(row[0], f"entries[{i}][0]", dynamic=False)
         for j, item in enumerate(row[1:], start=1):
-            acc = hstack_lfts(acc, as_lft(item, f"entries[{i}][{j}]", dynamic=False))
+            acc = stack_lfts(acc, as_lft(item, f"entries[{i}][{j}]", dynamic=False), 1)
         rows.append(acc)
     out = rows[0]
     for r in rows[1:]:
-        out = vstack_lfts(out, r)
+        out = stack_lfts(out, r, 0)
     return UMatrix._from_lft(out)

@@ -58,9 +58,8 @@ from ._kernel import lower as kernel_lower
 from ._kernel import reorder as kernel_reorder
 from ._kernel import simplify as kernel_simplify
 from ._structured import append as append_lfts
-from ._structured import hstack as hstack_lfts
 from ._structured import index as index_lft
-from ._structured import vstack as vstack_lfts
+from ._structured import stack as stack_lfts
 from .blocks import Block, BlockStructure
 from .elements import UComplex, ULTIDyn, UReal
 from .matrix import UMatrix, umat
@@ -579,7 +578,7 @@ def hstack(*systems):
     >>> both.nstates, both.blocks
     (1, BlockStructure([('real', 1)]))
     """
-    return _fold(list(systems), hstack_lfts, "hstack")
+    return _fold(list(systems), lambda a, b: stack_lfts(a, b, 1), "hstack")
 
 
 def vstack(*systems):
@@ -590,4 +589,4 @@ def vstack(*systems):
     >>> vstack(control.tf([1], [1, 1]), 2.0).D.tolist()
     [[0.0], [2.0]]
     """
-    return _fold(list(systems), vstack_lfts, "vstack")
+    return _fold(list(systems), lambda a, b: stack_lfts(a, b, 0), "vstack")
