@@ -9,7 +9,13 @@ from scipy.optimize import minimize
 
 from robustctl.blocks import BlockStructure
 from robustctl.dk.fit import fit_magnitude
-from robustctl.dk.scaling import augmented_scalings, channel_groups, fit_dscales, scaled_bound
+from robustctl.dk.scaling import (
+    augmented_scalings,
+    channel_groups,
+    fit_dscales,
+    fit_excess,
+    scaled_bound,
+)
 from robustctl.errors import DimensionError
 
 W = np.logspace(-3, 3, 90)
@@ -123,6 +129,33 @@ def test_automatic_order_reaches_tolerance_and_fixed_order_is_honoured():
     assert fixed.orders == (1, 0)
     # scalar block once on each side, full 2×1 block on 1 row + 2 columns
     assert fixed.total_order == 1 * 2 + 0
+
+
+def test_fit_excess_weights_the_peak_and_penalises_rising_above_it():
+    mu = np.array([0.2, 0.5, 1.0, 0.5, 0.2])
+    # a uniform 5 % loss counts in full at the peak
+    assert fit_excess(mu + 0.05, mu) == pytest.approx(0.05, rel=1e-12)
+    # the same loss only where μ is at 20 % of its peak: weight 0.2^4, and it stays below the peak
+    far = mu + np.array([0.05, 0, 0, 0, 0])
+    assert fit_excess(far, mu) == pytest.approx(0.05 * 0.2**4, rel=1e-12)
+    # a loss there that lifts the bound 10 % above the peak counts in full
+    lifted = mu + np.array([0.9, 0, 0, 0, 0])
+    assert fit_excess(lifted, mu) == pytest.approx(0.1, rel=1e-12)
+    # peak-relative: scaling both curves changes nothing
+    assert fit_excess(3 * lifted, 3 * mu) == pytest.approx(0.1, rel=1e-12)
+
+
+def test_automatic_orders_start_from_the_given_ones():
+    blocks = BlockStructure([("complex", 1), ("full", 2, 1), ("full", 1, 2)])
+    omega = np.logspace(-2, 2, 40)
+    M = _closed_loop_like(blocks)
+    mags, mu = _pointwise_dscales(M, blocks)
+    # a loose tolerance is met by constant scalings, but the search never lowers the start
+    loose = fit_dscales(omega, M, blocks, mags, mu, tol=10.0, start=(2, 1))
+    assert loose.orders == (2, 1)
+    capped = fit_dscales(omega, M, blocks, mags, mu, tol=0.0, start=(2, 1), max_order=3)
+    assert all(2 <= o <= 3 for o in capped.orders[:1]) and 1 <= capped.orders[1] <= 3
+    assert capped.excess <= loose.excess
 
 
 def test_augmented_scalings_realise_the_scaled_plant():

@@ -79,6 +79,60 @@ def test_distillation_dk_improves_on_hinf_and_reports_true_mu(dv_result):
         assert it.controller_order == it.K.nstates == P.nstates + it.dscale_order
 
 
+# 61 log-spaced points on [1e-3, 1e3] rad/s: the grid of S&P's D-K script (2nd ed., Table 8.3)
+BOOK_OMEGA = np.logspace(-3, 3, 61)
+
+
+@pytest.fixture(scope="module")
+def dv_book() -> DKResult:
+    return musyn(distillation_problem(), omega=BOOK_OMEGA, max_iter=3, verbose=False)
+
+
+def test_distillation_reaches_the_book_within_three_iterations(dv_book):
+    # S&P 2nd ed. §8.12.4, Table 8.2 (4th-order D-scale fits): peak μ 1.1818 (H∞ start),
+    # 1.0238 after the first D-K step, 1.0190 after the second (their grid, their fits)
+    its = dv_book.iterations
+    assert its[0].peak_mu_upper == pytest.approx(1.1818, rel=0.01)
+    assert len(its) <= 4 and dv_book.best.peak_mu_upper <= 1.03
+    assert dv_book.best.peak_mu_upper == min(it.peak_mu_upper for it in its if it.stable)
+    assert dv_book.stop_reason == "max_iter" and len(its) == 4
+    orders = [it.controller_order for it in its]
+    assert orders == sorted(orders), f"controller orders swing: {orders}"
+    assert all(max(it.dscale_orders) <= 5 for it in its[1:])  # the default cap, as MATLAB
+    P = distillation_plant()
+    for it in its:
+        assert np.max(np.linalg.eigvals(lft_lower(P, it.K).A).real) < 0
+        assert np.all(it.mu_lower <= it.mu_upper * (1 + 1e-9))
+    # the grid peak of the best loop, re-computed by direct D minimisation (exact for 3 blocks)
+    exact = exact_mu(lft_lower(P, dv_book.K), BOOK_OMEGA, 2)
+    assert np.max(exact) <= 1.03 and np.max(exact) <= dv_book.best.peak_mu_upper * (1 + 2e-3)
+
+
+def test_worse_iterate_keeps_the_best_d_scales_and_says_so():
+    # first-order fits on this grid lose 20 % at the peak (fit excess 0.22, then 0.18): the
+    # second step is worse than the first, and fixed orders leave nothing to refit
+    res = musyn(
+        distillation_problem(), omega=OMEGA, max_iter=4, fit_order=1, verbose=False
+    )
+    last = res.iterations[-1]
+    assert res.stop_reason == "no improvement"
+    assert last.peak_mu_upper > res.best.peak_mu_upper and "kept" in last.note
+    assert last.start_index == res.best_index
+    assert all(it.fit_excess > 0.1 for it in res.iterations[1:])
+    assert res.best.peak_mu_upper <= res.iterations[0].peak_mu_upper
+    assert res.best.peak_mu_upper == min(it.peak_mu_upper for it in res.iterations if it.stable)
+    assert "kept" in res.summary()
+
+
+def test_every_step_starts_from_the_best_iterate(dv_result):
+    its = dv_result.iterations
+    for it in its[1:]:
+        assert it.start_index < it.index
+        assert it.start_index == min(
+            range(it.index), key=lambda j: (its[j].peak_mu_upper, j)
+        )
+
+
 def test_summary_table_lists_every_iterate(dv_result):
     text = dv_result.summary()
     lines = text.splitlines()

@@ -8,15 +8,21 @@ steps, starting from the H∞ controller of the unscaled plant:
    performance block keeps ``d = 1``). Real parametric blocks are treated as complex here
    (complex D-K); the analysis below still uses the mixed (real) μ bounds.
 2. **Fit.** Fit each point-wise scaling by a stable, minimum-phase ``d(s)``
-   (:mod:`robustctl.dk.fit`; order chosen automatically unless ``fit_order`` is given).
+   (:mod:`robustctl.dk.fit`). Orders are chosen per scaling by the fitted scaled bound's excess
+   over the point-wise μ bound near its peak (:func:`robustctl.dk.scaling.fit_excess`), at most
+   ``max_fit_order`` each, and never below the previous step's orders, so that the controller
+   order does not swing from one iterate to the next; ``fit_order`` fixes them instead.
 3. **K step.** H∞ synthesis on the scaled plant ``diag(D_L, I) P diag(D_R⁻¹, I)``.
 4. **Analysis.** Mixed-μ upper and lower bounds of robust performance for the new closed loop.
 
-The controller with the smallest peak mixed-μ upper bound among the stable iterates is returned.
-The loop stops when that best peak has improved by less than ``tol`` (relative) in two
-consecutive iterations (D-K is not monotone), when it reaches ``target``, when an iterate's
-closed loop is unstable (no D-scales can be computed from it), when the K step fails even with
-constant scalings, or after ``max_iter`` K steps; ``DKResult.stop_reason`` says which.
+Every D step fits the D-scales of the best iterate so far (smallest peak mixed-μ upper bound
+among the stable ones), which is returned; the initial H∞ design is an iterate, so the result is
+never worse than it. A step whose iterate is not better is refitted once with every order at the
+cap; if that is not better either, the best iterate's D-scales are kept and the loop stops with
+``"no improvement"``. It stops with ``"converged"`` after two improving iterates in a row that
+each gained less than ``tol`` (relative; the second with orders raised as far as that tightens
+the fit), with ``"target"`` when the best peak reaches ``target``, with ``"fit failed"`` when the
+K step fails even with constant scalings, and with ``"max_iter"`` after ``max_iter`` K steps.
 
 Limitation (complex D-K): where the complex relaxation of a real block is loose at a frequency
 the controller cannot influence, the complex-μ peak there bounds every K step's γ from below, and
@@ -27,6 +33,7 @@ real blocks) is not implemented.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from dataclasses import dataclass
@@ -93,7 +100,7 @@ def musyn(
     omega: np.ndarray | None = None,
     max_iter: int = 10,
     fit_order: int | tuple[int, ...] | None = None,
-    max_fit_order: int = 4,
+    max_fit_order: int = 5,
     fit_tol: float = 0.03,
     tol: float = 5e-3,
     target: float | None = None,
@@ -120,13 +127,13 @@ def musyn(
     fit_order : int or tuple of int, optional
         Fixed order of every D-scale fit (or one per scaled channel); default: automatic.
     max_fit_order : int
-        Cap on each scaling's order in automatic selection.
+        Cap on each scaling's order in automatic selection (5, as MATLAB's ``musyn``).
     fit_tol : float
-        Automatic order selection stops when the fitted scaled bound exceeds the point-wise μ
-        upper bound by at most ``fit_tol`` times its peak.
+        Automatic order selection stops when the fit excess
+        (:func:`~robustctl.dk.scaling.fit_excess`) is at most ``fit_tol``.
     tol : float
-        Stop when the best peak μ improves by less than this fraction in two consecutive
-        iterations.
+        Stop (``"converged"``) when two improving iterates in a row each lower the best peak μ
+        by less than this fraction.
     target : float, optional
         Stop as soon as the peak mixed-μ upper bound is at or below ``target``.
     verbose : bool
@@ -222,8 +229,8 @@ def _problem(P, blocks, nmeas, ncon, omega) -> _Problem:
 def _iterate(problem: _Problem, options: _Options) -> DKResult:
     t0 = time.perf_counter()
     first = _synthesize(problem.plant.P, problem)
-    iterate, current = _record(
-        0, problem, first.K, first.gamma, None, time.perf_counter() - t0, 0.0
+    iterate, analysis = _record(
+        0, problem, first.K, first.gamma, None, time.perf_counter() - t0, 0.0, -1
     )
     if not iterate.stable:
         raise InfeasibleError(
@@ -233,53 +240,111 @@ def _iterate(problem: _Problem, options: _Options) -> DKResult:
         )
     history = [iterate]
     _progress(options, iterate)
-    best, stale, reason = 0, 0, "max_iter"
-    for k in range(1, options.max_iter + 1):
-        if options.target is not None and history[best].peak_mu_upper <= options.target:
+    state = _State(best=0, analysis=analysis, orders=None, small_steps=0)
+    reason = "max_iter"
+    while len(history) <= options.max_iter:  # len(history) - 1 K steps so far
+        if options.target is not None and history[state.best].peak_mu_upper <= options.target:
             reason = "target"
             break
-        step = _dk_step(k, problem, options, current)
-        if isinstance(step, str):
-            reason = step
-            break
-        iterate, current = step
-        history.append(iterate)
-        _progress(options, iterate)
-        if not iterate.stable:
-            reason = "unstable iterate"
-            break
-        previous = history[best].peak_mu_upper
-        if iterate.peak_mu_upper < previous:
-            best = k
-        # D-K is not monotone: allow one iterate without progress before declaring convergence
-        stale = stale + 1 if previous - history[best].peak_mu_upper < options.tol * previous else 0
-        if stale >= 2:
-            reason = "converged"
+        stop, state = _advance(problem, options, history, state)
+        if stop:
+            reason = stop
             break
     else:
-        if options.target is not None and history[best].peak_mu_upper <= options.target:
+        if options.target is not None and history[state.best].peak_mu_upper <= options.target:
             reason = "target"
-    return _result(problem, history, best, reason)
+    return _result(problem, history, state, reason)
 
 
-def _dk_step(k: int, problem: _Problem, options: _Options, current: _Analysis):
-    """One D step + fit + K step from the analysis of the current closed loop.
+@dataclass(frozen=True)
+class _State:
+    best: int  # index of the best iterate: every D step fits its D-scales
+    analysis: _Analysis  # of the best iterate
+    orders: tuple[int, ...] | None  # its D-scale orders, where the automatic search starts
+    small_steps: int  # consecutive improvements smaller than tol
+    failure: str = ""  # why the last K step failed, if it did
 
-    When the H∞ synthesis on the scaled plant fails (a high-order fit can nearly cancel a pole
-    with a zero, which leaves a nearly uncontrollable mode), the step is retried with the
-    scalings' orders capped at 1 and then with constant scalings, which never add dynamics.
+
+def _advance(problem: _Problem, options: _Options, history: list, state: _State):
+    """One K step from the best iterate's D-scales (two if the first is worse); ``(reason, state)``.
+
+    Every D step starts from the best iterate, so a worse iterate never becomes the point the
+    iteration continues from. A worse one is refitted once with every order at the cap (the fit,
+    not the iteration, is then the likely culprit); if that is worse too, or the orders were
+    fixed, repeating the step would give the same controller: the best D-scales are kept and the
+    iteration stops with ``"no improvement"``.
+    """
+    k, best = len(history), history[state.best]
+    step = _dk_step(k, problem, options, state, None)
+    if isinstance(step, str):
+        return "fit failed", dataclasses.replace(state, failure=step)
+    iterate, analysis = step
+    if _improves(iterate, best):
+        return _accept(options, history, state, iterate, analysis)
+    capped = (options.max_fit_order,) * len(iterate.dscale_orders)
+    if options.fit_order is None and iterate.dscale_orders != capped:
+        if k == options.max_iter:
+            _append(options, history, _noted(
+                iterate, f"worse than iterate {best.index}; no K step left to refit"
+            ))
+            return "max_iter", state
+        iterate = _noted(iterate, f"worse than iterate {best.index}: refit at orders {capped}")
+        _append(options, history, iterate)
+        step = _dk_step(k + 1, problem, options, state, capped)
+        if isinstance(step, str):
+            return "fit failed", dataclasses.replace(state, failure=step)
+        iterate, analysis = step
+        if _improves(iterate, best):
+            return _accept(options, history, state, iterate, analysis)
+    _append(options, history, _noted(
+        iterate, f"worse than iterate {best.index}: its D-scales kept, iteration stopped"
+    ))
+    return "no improvement", state
+
+
+def _improves(iterate: DKIteration, best: DKIteration) -> bool:
+    return iterate.stable and iterate.peak_mu_upper < best.peak_mu_upper
+
+
+def _noted(iterate: DKIteration, note: str) -> DKIteration:
+    return dataclasses.replace(iterate, note=note)
+
+
+def _append(options: _Options, history: list, iterate: DKIteration) -> None:
+    history.append(iterate)
+    _progress(options, iterate)
+
+
+def _accept(options, history, state: _State, iterate: DKIteration, analysis: _Analysis):
+    previous = history[state.best].peak_mu_upper
+    _append(options, history, iterate)
+    gain = previous - iterate.peak_mu_upper
+    small = state.small_steps + 1 if gain < options.tol * previous else 0
+    new = _State(len(history) - 1, analysis, iterate.dscale_orders, small)
+    # D-K is not monotone: one small gain can precede a larger one
+    return ("converged" if small >= 2 else ""), new
+
+
+def _dk_step(k: int, problem: _Problem, options: _Options, state: _State, orders):
+    """One D step + fit + K step from the analysis of the best iterate.
+
+    ``orders`` fixes the fit orders (else ``options.fit_order`` or the automatic search, which
+    starts from the best iterate's orders). When the H∞ synthesis on the scaled plant fails (a
+    high-order fit can nearly cancel a pole with a zero, which leaves a nearly uncontrollable
+    mode), the step is retried with the scalings' orders capped at 1 and then with constant
+    scalings, which never add dynamics.
     """
     t0 = time.perf_counter()
-    fits = [_fit(problem, options, current, options.fit_order)]
+    fits = [_fit(problem, options, state, orders or options.fit_order)]
     t_fit = time.perf_counter() - t0
     t_syn, failure = 0.0, ""
     for cap in (None, 1, 0):
         if cap is not None:
             t0 = time.perf_counter()
-            orders = tuple(min(o, cap) for o in fits[0].orders)
-            if orders == fits[-1].orders:
+            capped = tuple(min(o, cap) for o in fits[0].orders)
+            if capped == fits[-1].orders:
                 continue
-            fits.append(_fit(problem, options, current, orders))
+            fits.append(_fit(problem, options, state, capped))
             t_fit += time.perf_counter() - t0
         DL, DRinv = augmented_scalings(
             fits[-1], problem.complex_blocks, problem.plant.nmeas, problem.plant.ncon
@@ -292,11 +357,15 @@ def _dk_step(k: int, problem: _Problem, options: _Options, current: _Analysis):
             t_syn += time.perf_counter() - t0
             continue
         t_syn += time.perf_counter() - t0
-        return _record(k, problem, res.K, res.gamma, fits[-1], t_syn, t_fit)
+        return _record(k, problem, res.K, res.gamma, fits[-1], t_syn, t_fit, state.best)
     return failure
 
 
-def _fit(problem: _Problem, options: _Options, current: _Analysis, order) -> ScalingFit:
+def _fit(problem: _Problem, options: _Options, state: _State, order) -> ScalingFit:
+    current = state.analysis
+    # after a small gain the fit may be what limits the next one: before the iteration may be
+    # called converged, raise the orders for as long as that tightens the fitted bound
+    tol = options.fit_tol if state.small_steps == 0 else 0.0
     return fit_dscales(
         problem.omega,
         current.response,
@@ -305,7 +374,8 @@ def _fit(problem: _Problem, options: _Options, current: _Analysis, order) -> Sca
         current.complex_upper,
         order=order,
         max_order=options.max_fit_order,
-        tol=options.fit_tol,
+        tol=tol,
+        start=state.orders,
     )
 
 
@@ -320,7 +390,7 @@ def _synthesize(P: ct.StateSpace, problem: _Problem):
     return hinfsyn(P, problem.plant.nmeas, problem.plant.ncon, rtol=_GAMMA_RTOL)
 
 
-def _record(k, problem, K, gamma, scaling: ScalingFit | None, t_syn, t_fit):
+def _record(k, problem, K, gamma, scaling: ScalingFit | None, t_syn, t_fit, start: int):
     t0 = time.perf_counter()
     N = lft_lower(problem.plant.P, K)
     analysis = _analyse(N, problem)
@@ -335,6 +405,7 @@ def _record(k, problem, K, gamma, scaling: ScalingFit | None, t_syn, t_fit):
         peak_mu_lower=analysis.peak_lower,
         peak_mu_complex=analysis.peak_complex if analysis.stable else float("inf"),
         fit_excess=0.0 if scaling is None else scaling.excess,
+        start_index=start,
         stable=analysis.stable,
         K=K,
         mu_upper=analysis.upper,
@@ -411,8 +482,8 @@ def _progress(options: _Options, it: DKIteration) -> None:
     )
 
 
-def _result(problem: _Problem, history: list[DKIteration], best: int, reason: str) -> DKResult:
-    K = history[best].K
+def _result(problem: _Problem, history: list[DKIteration], state: _State, reason: str) -> DKResult:
+    K = history[state.best].K
     analysis = robust_analysis(
         lft_lower(problem.plant.P, K), problem.plant.blocks, problem.plant.perf_shape, problem.omega
     )
@@ -420,7 +491,8 @@ def _result(problem: _Problem, history: list[DKIteration], best: int, reason: st
         K=K,
         iterations=history,
         analysis=analysis,
-        best_index=best,
+        best_index=state.best,
         omega=problem.omega,
         stop_reason=reason,
+        stop_detail=state.failure,
     )

@@ -37,10 +37,17 @@ class DKIteration:
         Peak of the complex-μ upper bound (real blocks treated as complex) whose D-scales the
         next step fits; equals ``peak_mu_upper`` when every block is complex.
     fit_excess : float
-        Excess of the fitted scaled bound over the point-wise one used for this step, relative to
-        its peak (0 for the initial design).
+        :func:`~robustctl.dk.scaling.fit_excess` of the D-scale fit this step used: the fitted
+        scaled bound's loss against the point-wise μ upper bound near its peak, or its rise above
+        the peak, relative to the peak (0 for the initial design).
+    start_index : int
+        Index of the iterate whose D-scales this step fitted (the best so far; -1 for the
+        initial design).
     stable : bool
         Whether the closed loop ``F_l(P, K)`` is internally stable.
+    note : str
+        What the iteration did with this iterate when it was not a plain improvement (a refit at
+        higher orders, the previous D-scales kept), else empty.
     K : control.StateSpace
         The controller.
     mu_upper, mu_lower : ndarray
@@ -58,6 +65,7 @@ class DKIteration:
     peak_mu_lower: float
     peak_mu_complex: float
     fit_excess: float
+    start_index: int
     stable: bool
     K: ct.StateSpace = field(repr=False)
     mu_upper: np.ndarray = field(repr=False)
@@ -65,6 +73,7 @@ class DKIteration:
     seconds_synthesis: float = 0.0
     seconds_mu: float = 0.0
     seconds_fit: float = 0.0
+    note: str = ""
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,7 +93,12 @@ class DKResult:
     omega : ndarray
         The frequency grid [rad/s].
     stop_reason : str
-        ``"converged"``, ``"target"``, ``"max_iter"`` or ``"unstable iterate"``.
+        ``"converged"`` (two improving iterates in a row gained less than ``tol`` each),
+        ``"target"``, ``"max_iter"``, ``"no improvement"`` (a step from the best iterate's
+        D-scales was worse, also after a refit at the maximum order, so those D-scales are kept)
+        or ``"fit failed"`` (the K step failed on the fitted scalings, even on constant ones).
+    stop_detail : str
+        The synthesis error behind ``"fit failed"``, else empty.
     """
 
     K: ct.StateSpace
@@ -93,6 +107,7 @@ class DKResult:
     best_index: int
     omega: np.ndarray = field(repr=False)
     stop_reason: str = ""
+    stop_detail: str = ""
 
     @property
     def best(self) -> DKIteration:
@@ -115,12 +130,14 @@ class DKResult:
             ("Gamma Achieved", lambda it: f"{it.gamma:.4g}"),
             ("Peak mu-Value (upper)", lambda it: _fmt(it.peak_mu_upper)),
             ("Peak mu-Value (lower)", lambda it: _fmt(it.peak_mu_lower)),
+            ("D-Scale Fit Excess", lambda it: f"{it.fit_excess:.3g}"),
         ]
         width = max(9, *(len(f(it)) + 2 for _, f in rows for it in self.iterations))
         lines = ["Iteration Summary", "-" * (24 + width * len(self.iterations))]
         for label, f in rows:
             lines.append(f"{label:<24}" + "".join(f"{f(it):>{width}}" for it in self.iterations))
         lines.append("-" * (24 + width * len(self.iterations)))
+        lines.extend(f"iteration {it.index}: {it.note}" for it in self.iterations if it.note)
         lines.append(
             f"best: iteration {self.best_index} (peak mu upper {self.best.peak_mu_upper:.5g}); "
             f"stopped: {self.stop_reason}"

@@ -8,10 +8,14 @@ is scaled channel by channel (``n`` independent ``d``'s, the diagonal of its ful
 D-scale), which keeps every fitted bound valid but may be looser than the full-matrix bound; the
 order selection below measures the actual scaled bound, so any such loss is visible in ``excess``.
 
-Order selection (``fit_dscales``): starting from constant scalings, the order of one scaling at a
-time is raised (by 1 or 2, whichever lowers the scaled bound most) until the fitted scaled bound
-``σ̄(D_L(jω) M(jω) D_R(jω)⁻¹)`` exceeds the point-wise μ upper bound by at most ``tol`` times its
-peak at every grid frequency, the cap is reached, or raising orders stops helping.
+Order selection (``fit_dscales``): what a fit costs the next K step is how far the fitted scaled
+bound ``σ̄(D_L(jω) M(jω) D_R(jω)⁻¹)`` lies above the point-wise μ upper bound where μ is near its
+peak (there the K step has to lower it), and whether it rises above the peak anywhere else (the
+current controller then no longer certifies γ = peak on the scaled plant). ``excess`` is the larger
+of the two, relative to the peak (:func:`fit_excess`). Starting from ``start`` (constant scalings,
+or the orders of the previous D-K step so that orders never fall back and forth), the order of one
+scaling at a time is raised (by 1 or 2, whichever lowers the excess most) until the excess is at
+most ``tol``, every order is at the cap, or raising orders stops helping.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ __all__ = [
     "augmented_scalings",
     "channel_groups",
     "fit_dscales",
+    "fit_excess",
     "scaled_bound",
     "scaled_plant",
 ]
@@ -48,7 +53,7 @@ class ScalingFit:
     orders : tuple of int
         Their orders.
     excess : float
-        ``max_ω (σ̄_fit(ω) − μ̄(ω)) / max_ω μ̄`` on the grid (≤ tol when the fit is accepted).
+        :func:`fit_excess` of the fitted scaled bound (≤ ``tol`` when automatic selection met it).
     bound : ndarray
         The fitted scaled bound ``σ̄(D_L M D_R⁻¹)`` at each grid frequency.
     channels : tuple of int
@@ -100,6 +105,33 @@ def scaled_bound(M: np.ndarray, blocks: BlockStructure, mags: np.ndarray) -> np.
     return np.linalg.svd(scaled, compute_uv=False)[:, 0]
 
 
+# weight of the local excess: (μ̄(ω)/peak)^4 is 1 at the peak, 1/2 where μ̄ is 16 % below it and
+# under 0.07 below half the peak, where a loose fit only matters if it rises above the peak
+_PEAK_WEIGHT_POWER = 4
+
+
+def fit_excess(bound: np.ndarray, mu_upper: np.ndarray) -> float:
+    """How much a fitted scaled bound gives away against the point-wise μ upper bound.
+
+    ``max(max_ω w(ω) (σ̄_fit(ω) − μ̄(ω)), max_ω σ̄_fit(ω) − peak) / peak`` with ``peak = max_ω μ̄``
+    and ``w = (μ̄/peak)^4``: the loss where μ is near its peak, or the rise above the peak
+    elsewhere, whichever is larger. Negative when the fit is tighter than ``μ̄`` everywhere.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> mu = np.array([0.5, 1.0, 0.5])
+    >>> round(fit_excess(np.array([0.7, 1.02, 0.5]), mu), 4)  # 2 % at the peak
+    0.02
+    >>> round(fit_excess(np.array([1.1, 1.0, 0.5]), mu), 4)  # above the peak far from it
+    0.1
+    """
+    peak = float(np.max(mu_upper))
+    weight = (mu_upper / peak) ** _PEAK_WEIGHT_POWER
+    local = float(np.max(weight * (bound - mu_upper)))
+    return max(local, float(np.max(bound)) - peak) / peak
+
+
 def _diagonals(blocks: BlockStructure, mags: np.ndarray, K: int) -> tuple[np.ndarray, np.ndarray]:
     p, m = blocks.m_shape
     dl, dr = np.ones((K, p)), np.ones((K, m))
@@ -117,8 +149,9 @@ def fit_dscales(
     mu_upper: np.ndarray,
     *,
     order: int | tuple[int, ...] | None = None,
-    max_order: int = 4,
+    max_order: int = 5,
     tol: float = 0.03,
+    start: tuple[int, ...] | None = None,
 ) -> ScalingFit:
     """Fit point-wise scalings ``mags`` (groups × K) by stable, minimum-phase transfer functions.
 
@@ -137,9 +170,11 @@ def fit_dscales(
     order : int or tuple of int, optional
         Fixed order (one for all groups, or one per group); ``None`` selects orders automatically.
     max_order : int
-        Cap on each group's order in automatic selection.
+        Cap on each group's order in automatic selection (MATLAB's ``musyn`` default: 5).
     tol : float
-        Accepted excess of the fitted scaled bound over ``mu_upper``, relative to its peak.
+        Accepted :func:`fit_excess` of the fitted scaled bound over ``mu_upper``.
+    start : tuple of int, optional
+        Orders automatic selection starts from (default: all 0); it only raises orders.
 
     Returns
     -------
@@ -157,19 +192,23 @@ def fit_dscales(
     channels = tuple(len(r) + len(c) for r, c in groups)
     weights = np.maximum(mu_upper / peak, 1e-3)
 
+    cache: dict[tuple[int, int], MagnitudeFit] = {}
+
+    def fit(g: int, o: int) -> MagnitudeFit:
+        # the order search changes one group at a time: every other group's fit is reused
+        if (g, o) not in cache:
+            cache[g, o] = fit_magnitude(omega, mags[g], o, weights=weights)
+        return cache[g, o]
+
     def evaluate(orders: tuple[int, ...]) -> ScalingFit:
-        fits = tuple(
-            fit_magnitude(omega, m, o, weights=weights) for m, o in zip(mags, orders, strict=True)
-        )
+        fits = tuple(fit(g, o) for g, o in enumerate(orders))
         bound = scaled_bound(
             M, blocks, np.array([f.magnitude(omega) for f in fits]).reshape(mags.shape)
         )
-        return ScalingFit(fits, orders, float(np.max(bound - mu_upper) / peak), bound, channels)
+        return ScalingFit(fits, orders, fit_excess(bound, mu_upper), bound, channels)
 
     if not groups:
-        return ScalingFit(
-            (), (), float(np.max(scaled_bound(M, blocks, mags) - mu_upper) / peak), mu_upper, ()
-        )
+        return ScalingFit((), (), fit_excess(scaled_bound(M, blocks, mags), mu_upper), mu_upper, ())
     if order is not None:
         orders = (order,) * len(groups) if np.isscalar(order) else tuple(order)
         if len(orders) != len(groups):
@@ -177,11 +216,15 @@ def fit_dscales(
                 f"fit_order has {len(orders)} entries for {len(groups)} scaled channel groups"
             )
         return evaluate(tuple(int(o) for o in orders))
-    return _select_orders(evaluate, len(groups), max_order, tol)
+    start = (0,) * len(groups) if start is None else tuple(min(int(o), max_order) for o in start)
+    if len(start) != len(groups):
+        raise DimensionError(f"start has {len(start)} orders for {len(groups)} channel groups")
+    return _select_orders(evaluate, start, max_order, tol)
 
 
-def _select_orders(evaluate, n_groups: int, max_order: int, tol: float) -> ScalingFit:
-    best = evaluate((0,) * n_groups)
+def _select_orders(evaluate, start: tuple[int, ...], max_order: int, tol: float) -> ScalingFit:
+    n_groups = len(start)
+    best = evaluate(start)
     while best.excess > tol:
         trials = []
         for g in range(n_groups):
