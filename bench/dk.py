@@ -1,7 +1,13 @@
-"""D-K iteration on the SCARA joint-1 robust problem: wall time per step; dkpy beside it.
+"""D-K iteration benchmarks: S&P's distillation column and the SCARA joint 1; dkpy beside them.
 
-Run: python bench/dk.py [--points N] [--iterations K]
+Run: python bench/dk.py [--points N] [--iterations K] [--dv-iterations K]
 
+0. Distillation column (S&P 2nd ed. §8.12.4; Table 8.2: peak μ 1.1818 → 1.0238 → 1.0190),
+   on the grid of the book's script (61 points on [1e-3, 1e3] rad/s): robustctl's ``musyn``
+   (automatic fit orders) and dkpy's ``DkIterAutoOrder`` (SB10AD synthesis, LMI-bisection μ,
+   SB10YD fits, orders up to 5 like ours) with the same number of iterations, in the same run:
+   best peak μ, iterations, controller order and time; dkpy's controller re-analysed by our
+   ``mussv`` on the same grid. dkpy is the ``bench`` extra; without it the row says so.
 1. robustctl's ``musyn`` on the problem as posed (real δ_J, δ_F; complex D-K steps, mixed-μ
    analysis of every iterate), the settings of the ``mu_synthesis`` section: total wall time
    (target < 60 s on the 2-core machine) and its split into H∞ synthesis, μ analysis and D-scale
@@ -22,10 +28,12 @@ import numpy as np
 
 from plants.bosch_scara.problems import robust_problem
 from robustctl.dk import musyn
+from robustctl.dk.examples import distillation_problem
 from robustctl.lft import lft_lower
 from robustctl.mu import mussv
 
 DKPY_TIME_LIMIT = 600.0  # s
+DV_OMEGA = np.logspace(-3, 3, 61)  # the grid of S&P's D-K script (Table 8.3)
 
 
 def _ours(blocks, omega, max_iter: int, **kw):
@@ -70,11 +78,48 @@ def _dkpy_worker(points: int, iterations: int, fit_order: int, queue) -> None:
     queue.put({"mu": float(mu), "seconds": seconds, "K": (K.A, K.B, K.C, K.D)})
 
 
-def _dkpy(points: int, iterations: int, fit_order: int) -> dict:
-    queue = mp.get_context("spawn").Queue()
-    proc = mp.get_context("spawn").Process(
-        target=_dkpy_worker, args=(points, iterations, fit_order, queue)
+def _dkpy_distillation_worker(iterations: int, queue) -> None:
+    import dkpy
+
+    prob = distillation_problem()
+    structure = [dkpy.ComplexFullBlock(1, 1), dkpy.ComplexFullBlock(1, 1),
+                 dkpy.ComplexFullBlock(*prob.perf_shape)]
+    dk = dkpy.DkIterAutoOrder(
+        controller_synthesis=dkpy.HinfSynSlicot(),
+        structured_singular_value=dkpy.SsvLmiBisection(n_jobs=None),
+        d_scale_fit=dkpy.DScaleFitSlicot(),
+        max_mu=1e-6,  # no early stop at μ < 1: the same number of iterations as ours
+        max_iterations=iterations,
+        max_fit_order=5,
     )
+    t0 = time.perf_counter()
+    try:
+        K, _, mu, fits, _ = dk.synthesize(prob.P, prob.nmeas, prob.ncon, DV_OMEGA, structure)
+    except Exception as exc:  # report any dkpy failure instead of dying silently
+        queue.put(
+            {"error": f"{type(exc).__name__}: {exc}"[:300], "seconds": time.perf_counter() - t0}
+        )
+        return
+    seconds = time.perf_counter() - t0
+    if K is None:
+        queue.put({"error": "dkpy returned no controller", "seconds": seconds})
+        return
+    queue.put({"mu": float(mu), "iterations": len(fits), "seconds": seconds,
+               "K": (K.A, K.B, K.C, K.D)})
+
+
+def _dkpy(points: int, iterations: int, fit_order: int) -> dict:
+    return _in_child(_dkpy_worker, (points, iterations, fit_order))
+
+
+def _in_child(worker, args: tuple) -> dict:
+    """``worker(*args, queue)`` in a spawned process, stopped after ``DKPY_TIME_LIMIT``."""
+    try:
+        import dkpy  # noqa: F401  (only whether the bench extra is installed)
+    except ImportError:
+        return {"error": "dkpy not installed (pip install 'dkpy>=0.1.9')", "seconds": 0.0}
+    queue = mp.get_context("spawn").Queue()
+    proc = mp.get_context("spawn").Process(target=worker, args=(*args, queue))
     proc.start()
     proc.join(DKPY_TIME_LIMIT)
     if proc.is_alive():
@@ -100,11 +145,46 @@ def _complex_peak(K_mats, omega) -> tuple[float, float]:
     return float(np.max(r.upper)), r.peak_upper
 
 
+def _distillation(iterations: int) -> None:
+    prob = distillation_problem()
+    print(f"0. distillation column (S&P §8.12.4), {DV_OMEGA.size} frequencies, at most "
+          f"{iterations} D-K steps; S&P Table 8.2: 1.1818 -> 1.0238 -> 1.0190")
+    t0 = time.perf_counter()
+    res = musyn(prob, omega=DV_OMEGA, max_iter=iterations, verbose=False)
+    ours = time.perf_counter() - t0
+    print(res.summary())
+    print(
+        f"   robustctl: best peak mu {res.best.peak_mu_upper:.4f} (grid max "
+        f"{np.max(res.best.mu_upper):.4f}), iterate {res.best_index} of "
+        f"{len(res.iterations) - 1} K steps, K order {res.K.nstates}, {ours:.2f} s"
+    )
+    theirs = _in_child(_dkpy_distillation_worker, (iterations,))
+    if "error" in theirs:
+        print(f"   dkpy DkIterAutoOrder: unavailable ({theirs['error']})")
+        return
+    import control as ct
+
+    K = ct.ss(*theirs["K"])
+    check = mussv(lft_lower(prob.P, K), prob.rp_blocks, DV_OMEGA)
+    print(
+        f"   dkpy DkIterAutoOrder: peak mu {theirs['mu']:.4f} (its LMI bisection), our mussv on "
+        f"its controller {check.peak_upper:.4f} (grid max {np.max(check.upper):.4f}), "
+        f"{theirs['iterations']} iterations, K order {K.nstates}, {theirs['seconds']:.2f} s"
+    )
+    print(
+        f"   ratio ours / dkpy: mu {res.best.peak_mu_upper / check.peak_upper:.4f}, "
+        f"time {ours / theirs['seconds']:.2f}\n"
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, default=60, help="grid points of the comparison")
     parser.add_argument("--iterations", type=int, default=3, help="D-K steps of the comparison")
+    parser.add_argument("--dv-iterations", type=int, default=3,
+                        help="D-K steps on the distillation column")
     args = parser.parse_args()
+    _distillation(args.dv_iterations)
     prob = robust_problem(1)
 
     print("1. robustctl musyn, SCARA joint 1 as posed (mu_synthesis section settings)")

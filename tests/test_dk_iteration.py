@@ -10,7 +10,7 @@ from scipy.optimize import minimize
 from robustctl.blocks import BlockStructure
 from robustctl.dk import DKIteration, DKResult, musyn
 from robustctl.dk.examples import distillation_problem
-from robustctl.errors import DimensionError
+from robustctl.errors import DimensionError, SolverError
 from robustctl.lft import lft_lower
 
 
@@ -122,6 +122,26 @@ def test_worse_iterate_keeps_the_best_d_scales_and_says_so():
     assert res.best.peak_mu_upper <= res.iterations[0].peak_mu_upper
     assert res.best.peak_mu_upper == min(it.peak_mu_upper for it in res.iterations if it.stable)
     assert "kept" in res.summary()
+
+
+def test_failed_k_steps_stop_with_fit_failed(monkeypatch):
+    import robustctl.dk.iteration as iteration
+
+    real, calls = iteration.hinfsyn, []
+
+    def only_the_first(P, *args, **kw):
+        # the initial (unscaled) H∞ design succeeds, every K step on a scaled plant fails
+        calls.append(P.nstates)
+        if len(calls) > 1:
+            raise SolverError("SB10AD: stand-in failure")
+        return real(P, *args, **kw)
+
+    monkeypatch.setattr(iteration, "hinfsyn", only_the_first)
+    res = musyn(distillation_problem(), omega=OMEGA[::3], max_iter=3, verbose=False)
+    assert res.stop_reason == "fit failed" and "stand-in failure" in res.stop_detail
+    assert len(res.iterations) == 1 and res.best_index == 0
+    # automatic orders, then capped at 1, then constant scalings: at most three attempts
+    assert 2 <= len(calls) - 1 <= 3
 
 
 def test_every_step_starts_from_the_best_iterate(dv_result):
