@@ -9,7 +9,7 @@ from scipy.optimize import minimize
 
 from robustctl.dk import DKIteration, DKResult, musyn
 from robustctl.dk.examples import distillation_problem
-from robustctl.errors import DimensionError
+from robustctl.errors import DimensionError, SolverError
 from robustctl.lft import lft_lower
 from robustctl.uncertain import BlockStructure
 
@@ -77,6 +77,80 @@ def test_distillation_dk_improves_on_hinf_and_reports_true_mu(dv_result):
         assert it.peak_mu_upper >= np.max(exact) * (1 - 2e-3)
         assert it.peak_mu_lower <= it.peak_mu_upper * (1 + 1e-12)  # equal when the gap closes
         assert it.controller_order == it.K.nstates == P.nstates + it.dscale_order
+
+
+# 61 log-spaced points on [1e-3, 1e3] rad/s: the grid of S&P's D-K script (2nd ed., Table 8.3)
+BOOK_OMEGA = np.logspace(-3, 3, 61)
+
+
+@pytest.fixture(scope="module")
+def dv_book() -> DKResult:
+    return musyn(distillation_problem(), omega=BOOK_OMEGA, max_iter=3, verbose=False)
+
+
+def test_distillation_reaches_the_book_within_three_iterations(dv_book):
+    # S&P 2nd ed. §8.12.4, Table 8.2 (4th-order D-scale fits): peak μ 1.1818 (H∞ start),
+    # 1.0238 after the first D-K step, 1.0190 after the second (their grid, their fits)
+    its = dv_book.iterations
+    assert its[0].peak_mu_upper == pytest.approx(1.1818, rel=0.01)
+    assert len(its) <= 4 and dv_book.best.peak_mu_upper <= 1.03
+    assert dv_book.best.peak_mu_upper == min(it.peak_mu_upper for it in its if it.stable)
+    assert dv_book.stop_reason == "max_iter" and len(its) == 4
+    orders = [it.controller_order for it in its]
+    assert orders == sorted(orders), f"controller orders swing: {orders}"
+    assert all(max(it.dscale_orders) <= 5 for it in its[1:])  # the default cap, as MATLAB
+    P = distillation_plant()
+    for it in its:
+        assert np.max(np.linalg.eigvals(lft_lower(P, it.K).A).real) < 0
+        assert np.all(it.mu_lower <= it.mu_upper * (1 + 1e-9))
+    # the grid peak of the best loop, re-computed by direct D minimisation (exact for 3 blocks)
+    exact = exact_mu(lft_lower(P, dv_book.K), BOOK_OMEGA, 2)
+    assert np.max(exact) <= 1.03 and np.max(exact) <= dv_book.best.peak_mu_upper * (1 + 2e-3)
+
+
+def test_worse_iterate_keeps_the_best_d_scales_and_says_so():
+    # first-order fits on this grid lose 20 % at the peak (fit excess 0.22, then 0.18): the
+    # second step is worse than the first, and fixed orders leave nothing to refit
+    res = musyn(
+        distillation_problem(), omega=OMEGA, max_iter=4, fit_order=1, verbose=False
+    )
+    last = res.iterations[-1]
+    assert res.stop_reason == "no improvement"
+    assert last.peak_mu_upper > res.best.peak_mu_upper and "kept" in last.note
+    assert last.start_index == res.best_index
+    assert all(it.fit_excess > 0.1 for it in res.iterations[1:])
+    assert res.best.peak_mu_upper <= res.iterations[0].peak_mu_upper
+    assert res.best.peak_mu_upper == min(it.peak_mu_upper for it in res.iterations if it.stable)
+    assert "kept" in res.summary()
+
+
+def test_failed_k_steps_stop_with_fit_failed(monkeypatch):
+    import robustctl.dk.iteration as iteration
+
+    real, calls = iteration.hinfsyn, []
+
+    def only_the_first(P, *args, **kw):
+        # the initial (unscaled) H∞ design succeeds, every K step on a scaled plant fails
+        calls.append(P.nstates)
+        if len(calls) > 1:
+            raise SolverError("SB10AD: stand-in failure")
+        return real(P, *args, **kw)
+
+    monkeypatch.setattr(iteration, "hinfsyn", only_the_first)
+    res = musyn(distillation_problem(), omega=OMEGA[::3], max_iter=3, verbose=False)
+    assert res.stop_reason == "fit failed" and "stand-in failure" in res.stop_detail
+    assert len(res.iterations) == 1 and res.best_index == 0
+    # automatic orders, then capped at 1, then constant scalings: at most three attempts
+    assert 2 <= len(calls) - 1 <= 3
+
+
+def test_every_step_starts_from_the_best_iterate(dv_result):
+    its = dv_result.iterations
+    for it in its[1:]:
+        assert it.start_index < it.index
+        assert it.start_index == min(
+            range(it.index), key=lambda j: (its[j].peak_mu_upper, j)
+        )
 
 
 def test_summary_table_lists_every_iterate(dv_result):
