@@ -185,7 +185,7 @@ def _dk_path(iterations: list[dict], best: int, stop: str, order: int) -> list[s
     if order != iterations[best]["controller_order"]:
         out.append(f"controller order {order} != the best iterate's "
                    f"{iterations[best]['controller_order']}")
-    if stop not in ("max_iter", "converged", "stalled", "target"):
+    if stop not in ("max_iter", "converged", "target", "no improvement", "fit failed"):
         out.append(f"unknown stop reason {stop!r}")
     return out
 
