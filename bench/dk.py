@@ -63,19 +63,7 @@ def _dkpy_worker(points: int, iterations: int, fit_order: int, queue) -> None:
         n_iterations=iterations,
         fit_order=fit_order,
     )
-    t0 = time.perf_counter()
-    try:
-        K, _, mu, _, _ = dk.synthesize(prob.P, prob.nmeas, prob.ncon, omega, structure)
-    except Exception as exc:  # report any dkpy failure instead of dying silently
-        queue.put(
-            {"error": f"{type(exc).__name__}: {exc}"[:300], "seconds": time.perf_counter() - t0}
-        )
-        return
-    seconds = time.perf_counter() - t0
-    if K is None:
-        queue.put({"error": "dkpy returned no controller", "seconds": seconds})
-        return
-    queue.put({"mu": float(mu), "seconds": seconds, "K": (K.A, K.B, K.C, K.D)})
+    _dkpy_run(dk, prob, omega, structure, queue)
 
 
 def _dkpy_distillation_worker(iterations: int, queue) -> None:
@@ -92,9 +80,14 @@ def _dkpy_distillation_worker(iterations: int, queue) -> None:
         max_iterations=iterations,
         max_fit_order=5,
     )
+    _dkpy_run(dk, prob, DV_OMEGA, structure, queue)
+
+
+def _dkpy_run(dk, prob, omega, structure, queue) -> None:
+    """dkpy's synthesis on ``prob``; its outcome (or its failure, named) goes on ``queue``."""
     t0 = time.perf_counter()
     try:
-        K, _, mu, fits, _ = dk.synthesize(prob.P, prob.nmeas, prob.ncon, DV_OMEGA, structure)
+        K, _, mu, fits, _ = dk.synthesize(prob.P, prob.nmeas, prob.ncon, omega, structure)
     except Exception as exc:  # report any dkpy failure instead of dying silently
         queue.put(
             {"error": f"{type(exc).__name__}: {exc}"[:300], "seconds": time.perf_counter() - t0}
