@@ -41,6 +41,7 @@ from ..errors import DimensionError, InfeasibleError, SolverError
 from ..plant import Partition
 from ._lmi import check_polytope, common_scaling, cvx, solve, sym
 from ._plant import add_prefilter, closed_loop, partition, require_constant
+from ._reconstruct import explicit_controllers
 from .result import LPVResult
 
 __all__ = ["lpv_gamma_opt", "lpv_hinfsyn"]
@@ -320,16 +321,30 @@ def _vertex_controller(cp, name, v: Partition, Xcl: np.ndarray, i: int, gamma2: 
 
 
 def _attempt(cp, name, verts, params, levels, rs=None):
-    """(R, S) at γ1 (conditioned, unless given), Xcl, and the vertex controllers at γ2."""
+    """(R, S) at γ1 (conditioned, unless given), Xcl, the vertex controllers at γ2, certified.
+
+    The controllers come from the explicit formulas (:mod:`._reconstruct`); the per-vertex
+    least-norm SDPs with ``Xcl`` fixed are the fallback when those fail in floating point.
+    """
     g1, g2 = levels
     if rs is None:
         R, S, _, how = _backoff(cp, name, verts, params, g1)
     else:
         (R, S), how = rs, "none: the (R, S) of the gamma-optimal solve were used"
+    made = explicit_controllers(verts, R, S, g2)
+    if made is not None:
+        try:
+            cert = _certify(verts, made.Xcl, made.omegas, [g2] * len(verts), name)
+        except SolverError:
+            made = None
+    if made is not None:
+        how += "; vertex controllers by the explicit formulas"
+        return R, S, made.Xcl, made.omegas, [g2] * len(verts), cert, how
     Xcl = _lyapunov(R, S)
     oms, gams = zip(*(_vertex_controller(cp, name, v, Xcl, i, g2) for i, v in enumerate(verts)),
                     strict=True)
-    return R, S, Xcl, list(oms), list(gams), how
+    how += "; vertex controllers by least-norm SDPs (the explicit formulas failed)"
+    return R, S, Xcl, list(oms), list(gams), _certify(verts, Xcl, oms, gams, name), how
 
 
 def _design(cp, name, verts, params, gamma, backoff, verbose):
@@ -482,21 +497,20 @@ def lpv_hinfsyn(
     require_constant(verts, plant.params)
     tsc = common_scaling([(v.A, np.hstack([v.B1, v.B2]), np.vstack([v.C1, v.C2])) for v in verts])
     sverts = [v.scaled(tsc) for v in verts]
-    gopt, rho, eps, (R, S, Xcl, oms, gams, how) = _design(cp, name, sverts, plant.params,
-                                                          gamma, backoff, verbose)
+    gopt, rho, eps, (R, S, Xcl, oms, gams, cert, how) = _design(cp, name, sverts, plant.params,
+                                                                gamma, backoff, verbose)
     if gamma is not None:
-        how = f"at the given gamma = {gamma:.6g}: {how}; vertex controllers of least norm"
+        how = f"at the given gamma = {gamma:.6g}: {how}"
     elif eps > 0:
         raised = f" (raised from the requested {backoff:g})" if eps != backoff else ""
-        how = (f"eps = {eps:g}{raised}: (R, S) re-solved at (1+eps/2)gamma*: {how}; vertex "
-               "controllers of least norm at (1+eps)gamma*")
+        how = (f"eps = {eps:g}{raised}: (R, S) re-solved at (1+eps/2)gamma*: {how}, at "
+               "(1+eps)gamma*")
     if rho is not None:
         how = (f"gamma* from the SDP with R, S <= {rho:g} I in balanced coordinates (the "
                f"unbounded one stalled: gamma* may exceed the infimum); {how}")
-    cert = _certify(sverts, Xcl, oms, gams, name)
     if max(cert) > max(gams) * (1 + 1e-12):
         how += (f"; the a-posteriori check raised gamma from {max(gams):.6g} to {max(cert):.6g} "
-                "(the solver's point violated the LMIs slightly)")
+                "(the controllers met the LMIs only to a lower accuracy)")
     gams = cert
     _log(verbose, f"vertex controllers: gamma = {max(gams):.6g}")
     return _result(plant, verts, tsc, R, S, Xcl, oms, gams, gopt, eps, how, nmeas, ncon,
