@@ -45,6 +45,11 @@ __all__ = ["ExplicitControllers", "explicit_controllers"]
 _RHO = np.logspace(-3, 9, 25)
 # The basic LMI's largest eigenvalue must be below -_MARGIN × its largest entry to accept Ω̂.
 _MARGIN = 1e-12
+# Entries of Ω̂ below this fraction of its largest are rounding noise of the closed form (a D_K
+# that is zero in exact arithmetic comes out ~1e-16 relative); they are set to zero, since such
+# specks become 1e-10 couplings in the closed loop that wreck the diagonal balancing of any later
+# analysis of it (the SCARA loop's quadratic_hinf SDP stalls on them).
+_ROUNDING = 1e-12
 
 
 @dataclass(frozen=True)
@@ -78,6 +83,25 @@ def _basic(v: Partition, R: np.ndarray, S: np.ndarray, g: float):
     return (Psi + Psi.T) / 2, Gam, Lam
 
 
+def _inv_sqrt(P: np.ndarray) -> np.ndarray:
+    lam, U = np.linalg.eigh(P)
+    return (U / np.sqrt(lam)[None, :]) @ U.T
+
+
+def _balanced(Psi, Gam, Lam, R, S):
+    """The basic LMI after the congruence ``W = diag(R^-1/2, S^-1/2, I, I)`` (same Ω̂ solves it).
+
+    R and S span decades (the SCARA loop: 7e-3 .. 7e3); in their own metric every direction of
+    the R and S blocks has a margin of its own size, whereas the raw Ψ hides the margin of the
+    small-eigenvalue directions below the rounding of its largest entries.
+    """
+    n = R.shape[0]
+    W = np.eye(Psi.shape[0])
+    W[:n, :n], W[n:2 * n, n:2 * n] = _inv_sqrt(R), _inv_sqrt(S)
+    P = W.T @ Psi @ W
+    return (P + P.T) / 2, W.T @ Gam, Lam @ W
+
+
 def _residual(Psi, Gam, Lam, G) -> float:
     T = Gam @ G @ Lam
     M = Psi + T + T.T
@@ -86,7 +110,7 @@ def _residual(Psi, Gam, Lam, G) -> float:
 
 def _transformed(v: Partition, R, S, g: float) -> np.ndarray | None:
     """Least-norm Ω̂ over the ρ grid whose basic LMI holds in floating point, or None."""
-    Psi, Gam, Lam = _basic(v, R, S, g)
+    Psi, Gam, Lam = _balanced(*_basic(v, R, S, g), R, S)
     scale = float(np.abs(Psi).max()) / float(np.linalg.norm(Gam, 2)) ** 2
     best, best_norm = None, np.inf
     for rho in scale * _RHO:
@@ -104,6 +128,8 @@ def _transformed(v: Partition, R, S, g: float) -> np.ndarray | None:
         norm = float(np.linalg.norm(G, 2))
         if norm < best_norm:
             best, best_norm = G, norm
+    if best is not None:
+        best[np.abs(best) < _ROUNDING * np.abs(best).max()] = 0.0
     return best
 
 
