@@ -54,6 +54,9 @@ _MAX_BACKOFF = 0.2
 _VERIFY_RTOL = 1e-6
 # Bounds on R, S (in the balanced state coordinates) tried when the γ-optimal SDP stalls.
 _BOUNDS = (None, 1e6, 1e5, 1e4)
+# Balancing passes of the γ-optimal SDP, and the residual imbalance (diag R vs diag S) accepted.
+_PASSES = 4
+_BALANCED = 3.0
 
 
 def _log(verbose: bool, msg: str) -> None:
@@ -234,6 +237,32 @@ def _optimal_rs(cp, name, verts, params, verbose):
     return (*_solve_rs(cp, name, verts, params, None)[:3], None)  # diagnoses or raises
 
 
+def _balanced_optimum(cp, name, verts, params, verbose):
+    """State scaling, γ* and its (R, S) after balancing the states by the LMI solution itself.
+
+    The TB01ID scaling evens the matrix entries, not the solution: a weight pole at 1e-5 rad/s
+    makes S ~ 1e6 along the weight state and R ~ 1e-5 there, ten decades that the interior-point
+    solver cannot resolve (it stops at a γ several times the optimum, or below it). With
+    ``x = diag(d) x'`` the LMI variables become ``R' = D⁻¹RD⁻¹``, ``S' = DSD``, so
+    ``d_i = (R_ii / S_ii)^(1/4)`` equalises their diagonals (balanced, as in balanced
+    truncation); the γ-optimal SDP is re-solved in those coordinates until the correction is
+    below a factor ``_BALANCED`` (at most ``_PASSES`` passes). Returns ``(t, R, S, γ*, ρ)``.
+    """
+    t = common_scaling([(v.A, np.hstack([v.B1, v.B2]), np.vstack([v.C1, v.C2])) for v in verts])
+    for k in range(_PASSES):
+        R, S, g, rho = _optimal_rs(cp, name, [v.scaled(t) for v in verts], params, verbose)
+        r, q = np.diag(R), np.diag(S)
+        if k + 1 == _PASSES or not (np.all(r > 0) and np.all(q > 0)):
+            break
+        d = (r / q) ** 0.25
+        if np.all(np.abs(np.log(d)) <= np.log(_BALANCED)):
+            break
+        _log(verbose, f"balancing pass {k + 1}: state scaling corrected by up to "
+                      f"{np.max(np.maximum(d, 1 / d)):.3g}")
+        t = t * d
+    return t, R, S, g, rho
+
+
 def _backoff(cp, name, verts, params, gamma1: float) -> tuple[np.ndarray, np.ndarray, float, str]:
     """(R, S) at γ1 with bounded norms and ``S − R⁻¹`` as far from singular as possible."""
     n = verts[0].A.shape[0]
@@ -347,14 +376,15 @@ def _attempt(cp, name, verts, params, levels, rs=None):
     return R, S, Xcl, list(oms), list(gams), _certify(verts, Xcl, oms, gams, name), how
 
 
-def _design(cp, name, verts, params, gamma, backoff, verbose):
+def _design(cp, name, verts, params, gamma, backoff, optimum, verbose):
     """γ*, the bound ρ on R, S (or None), the back-off used and the attempt's data.
 
-    ε grows ×4 (to ≤ 0.2) while the controller reconstruction fails.
+    ``optimum`` is ``(R, S, γ*, ρ)`` of the γ-optimal SDP; ε grows ×4 (to ≤ 0.2) while the
+    controller reconstruction fails.
     """
     if gamma is not None:
         return float(gamma), None, 0.0, _attempt(cp, name, verts, params, (gamma, gamma))
-    R0, S0, gopt, rho = _optimal_rs(cp, name, verts, params, verbose)
+    R0, S0, gopt, rho = optimum
     eps = backoff
     while True:
         try:
@@ -377,12 +407,25 @@ def _design(cp, name, verts, params, gamma, backoff, verbose):
 
 
 def _brl_residual(v: Partition, Xcl: np.ndarray, Om: np.ndarray, gamma: float) -> float:
-    """Largest eigenvalue of the closed-loop BRL matrix at γ, relative to its largest entry."""
+    """Largest eigenvalue of the closed-loop BRL matrix at γ, relative to γ.
+
+    The BRL is evaluated in the coordinates where the Lyapunov matrix is I (``Xcl = L Lᵀ``,
+    closed loop ``(Lᵀ A L⁻ᵀ, Lᵀ B, C L⁻ᵀ, D)``), an exact congruence; there every direction is
+    on the scale of γ, and a positive eigenvalue δ means γ is violated by about δ. A residual
+    relative to the largest entry of the raw matrix (1e4 times γ with fast actuator poles, slow
+    weight poles) hid violations of a few percent. ``inf`` when ``Xcl`` is not positive definite.
+    """
+    try:
+        L = np.linalg.cholesky((Xcl + Xcl.T) / 2)
+    except np.linalg.LinAlgError:
+        return np.inf
     A, B, C, D = closed_loop(v, Om, v.A.shape[0])
-    M = np.block([[A.T @ Xcl + Xcl @ A, Xcl @ B, C.T],
-                  [B.T @ Xcl, -gamma * np.eye(B.shape[1]), D.T],
+    A = L.T @ sla.solve_triangular(L, A.T, lower=True).T
+    B, C = L.T @ B, sla.solve_triangular(L, C.T, lower=True).T
+    M = np.block([[A + A.T, B, C.T],
+                  [B.T, -gamma * np.eye(B.shape[1]), D.T],
                   [C, D, -gamma * np.eye(C.shape[0])]])
-    return float(np.linalg.eigvalsh((M + M.T) / 2)[-1]) / max(1.0, float(np.abs(M).max()))
+    return float(np.linalg.eigvalsh((M + M.T) / 2)[-1]) / gamma
 
 
 def _certify(verts, Xcl: np.ndarray, oms, gams, name: str) -> list[float]:
@@ -495,10 +538,10 @@ def lpv_hinfsyn(
     plant = psys if prefilter is None else add_prefilter(psys, prefilter, ncon)
     verts = partition(plant, nmeas, ncon)
     require_constant(verts, plant.params)
-    tsc = common_scaling([(v.A, np.hstack([v.B1, v.B2]), np.vstack([v.C1, v.C2])) for v in verts])
+    tsc, *optimum = _balanced_optimum(cp, name, verts, plant.params, verbose)
     sverts = [v.scaled(tsc) for v in verts]
-    gopt, rho, eps, (R, S, Xcl, oms, gams, cert, how) = _design(cp, name, sverts, plant.params,
-                                                                gamma, backoff, verbose)
+    gopt, rho, eps, (R, S, Xcl, oms, gams, cert, how) = _design(
+        cp, name, sverts, plant.params, gamma, backoff, optimum, verbose)
     if gamma is not None:
         how = f"at the given gamma = {gamma:.6g}: {how}"
     elif eps > 0:
@@ -554,5 +597,4 @@ def lpv_gamma_opt(psys_generalized, nmeas: int, ncon: int, *, solver: str = "CLA
     cp, name = cvx(solver)
     verts = partition(psys, nmeas, ncon)
     require_constant(verts, psys.params)
-    tsc = common_scaling([(v.A, np.hstack([v.B1, v.B2]), np.vstack([v.C1, v.C2])) for v in verts])
-    return _optimal_rs(cp, name, [v.scaled(tsc) for v in verts], psys.params, False)[2]
+    return _balanced_optimum(cp, name, verts, psys.params, False)[3]
