@@ -249,17 +249,27 @@ def _balanced_optimum(cp, name, verts, params, verbose):
     below a factor ``_BALANCED`` (at most ``_PASSES`` passes). Returns ``(t, R, S, γ*, ρ)``.
     """
     t = common_scaling([(v.A, np.hstack([v.B1, v.B2]), np.vstack([v.C1, v.C2])) for v in verts])
-    for k in range(_PASSES):
-        R, S, g, rho = _optimal_rs(cp, name, [v.scaled(t) for v in verts], params, verbose)
+    R, S, g, rho = _optimal_rs(cp, name, [v.scaled(t) for v in verts], params, verbose)
+    for k in range(1, _PASSES):
         r, q = np.diag(R), np.diag(S)
-        if k + 1 == _PASSES or not (np.all(r > 0) and np.all(q > 0)):
+        if not (np.all(r > 0) and np.all(q > 0)):
             break
         d = (r / q) ** 0.25
         if np.all(np.abs(np.log(d)) <= np.log(_BALANCED)):
             break
-        _log(verbose, f"balancing pass {k + 1}: state scaling corrected by up to "
-                      f"{np.max(np.maximum(d, 1 / d)):.3g}")
-        t = t * d
+        # a poor first solution can suggest a scaling the solver stalls in: then half the step
+        # (in log scale), then keep the last coordinates that solved
+        for step in (d, np.sqrt(d)):
+            try:
+                out = _optimal_rs(cp, name, [v.scaled(t * step) for v in verts], params, verbose)
+            except SolverError:
+                continue
+            _log(verbose, f"balancing pass {k}: state scaling corrected by up to "
+                          f"{np.max(np.maximum(step, 1 / step)):.3g}")
+            t, (R, S, g, rho) = t * step, out
+            break
+        else:
+            break
     return t, R, S, g, rho
 
 
