@@ -42,7 +42,7 @@ __all__ = ["ExplicitControllers", "explicit_controllers"]
 
 # ρ grid (relative to ‖Ψ‖/‖Γ‖²): wide, since the smallest admissible ρ scales with the inverse
 # of the LMI margin, and cheap (one (n+m)-sized inverse per point).
-_RHO = np.logspace(-3, 9, 25)
+_RHO = np.logspace(-3, 15, 37)
 # The basic LMI's largest eigenvalue must be below -_MARGIN × its largest entry to accept Ω̂.
 _MARGIN = 1e-12
 # Entries of Ω̂ below this fraction of its largest are rounding noise of the closed form (a D_K
