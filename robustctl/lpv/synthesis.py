@@ -10,23 +10,29 @@ scheduled controller ``K(p) = Σ α_i(p) Ω_i`` with quadratic H∞ performance 
 
 with N_R, N_S bases of the null spaces of ``(B2ᵀ, D12ᵀ)`` and ``(C2, D21)`` (Apkarian, Gahinet &
 Becker, Automatica 31(9), 1995, Thm. 4.2; Gahinet & Apkarian 1994 for the LTI case). γ enters
-linearly and is minimised in one SDP. The closed-loop Lyapunov matrix is then rebuilt from R, S
-(full order, ``Xcl = [[S, E], [E, E]]``, ``E = S − R⁻¹``) and each vertex controller Ω_i solves
-the closed-loop bounded real lemma with ``Xcl`` fixed — an LMI in Ω_i, since the closed loop is
-affine in Ω_i. By convexity the interpolated controller keeps the bound everywhere in the polytope.
+linearly and is minimised in one SDP. The vertex controllers Ω_i are then built from R, S by
+the explicit formulas of :mod:`._reconstruct` (Gahinet & Apkarian 1994, Gahinet 1996: a closed
+form for the transformed controller data, then the change of variables with ``M Nᵀ = I − RS``);
+the closed-loop Lyapunov matrix ``Xcl`` is the one those formulas imply. Only if that fails in
+floating point is each Ω_i found by an SDP with ``Xcl = [[S, E], [E, E]]``, ``E = S − R⁻¹``,
+fixed (the closed-loop bounded real lemma, affine in Ω_i). By convexity the interpolated
+controller keeps the bound everywhere in the polytope.
 
 Near γ* the optimal (R, S) are nearly singular (``I − RS`` loses rank) or large, and controllers
-built from them have huge gains. The back-off step re-solves at ``γ1 = (1 + ε) γ*``: first the
+built from them have huge gains. The back-off step re-solves at ``γ1 = (1 + ε/2) γ*``: first the
 smallest bound t with ``R, S ≤ tI``, then, within ``R, S ≤ 2tI``, the largest η with
 ``S − R⁻¹ ≥ ηI`` (``[R I; I S − ηI] ≥ 0``), which keeps ``Xcl`` well conditioned; the vertex
-controllers are the least-norm Ω_i meeting the closed-loop LMI at ``(1 + ε) γ*``. If any of these
-SDPs fails, ε is raised ×4 (up to 0.2) and the result says which ε was used.
+controllers are built at ``(1 + ε) γ*``. If any step fails, ε is raised ×4 (up to 0.2) and the
+result says which ε was used.
 
-Numerical safeguards: the states are balanced by one diagonal similarity (TB01ID) shared by all
-vertices; a stalled γ-optimal SDP is first diagnosed (quadratic stabilisability R and
-detectability S, per vertex and jointly, so an infeasible problem is reported as such) and then
-re-solved with ``R, S ≤ ρI``; the final certificate (``Xcl > 0``, stable vertex loops, every
-closed-loop BRL ≤ 0 at the reported γ) is checked in floating point before it is returned.
+Numerical safeguards: the states are balanced twice, by one diagonal similarity shared by all
+vertices: first the entries of ``[[A, B], [C, 0]]`` (:func:`._lmi.common_scaling`), then the
+LMI solution itself (``d_i = (R_ii / S_ii)^(1/4)``, re-solving γ*; slow weight poles make R and
+S span ten decades otherwise); a stalled γ-optimal SDP is first diagnosed (quadratic
+stabilisability R and detectability S, per vertex and jointly, so an infeasible problem is
+reported as such) and then re-solved with ``R, S ≤ ρI``; the final certificate (``Xcl > 0``,
+stable vertex loops, every closed-loop BRL ≤ 0 at the reported γ, checked where ``Xcl = I``
+relative to γ) is checked in floating point before it is returned.
 """
 
 from __future__ import annotations
@@ -50,7 +56,7 @@ __all__ = ["lpv_gamma_opt", "lpv_hinfsyn"]
 _BOUND_SLACK = 2.0
 # Largest back-off the automatic escalation tries before giving up.
 _MAX_BACKOFF = 0.2
-# Relative residual allowed in the a-posteriori check of the closed-loop certificate.
+# Residual (largest BRL eigenvalue where Xcl = I, relative to γ) allowed in the a-posteriori check.
 _VERIFY_RTOL = 1e-6
 # Bounds on R, S (in the balanced state coordinates) tried when the γ-optimal SDP stalls.
 _BOUNDS = (None, 1e6, 1e5, 1e4)
@@ -240,7 +246,7 @@ def _optimal_rs(cp, name, verts, params, verbose):
 def _balanced_optimum(cp, name, verts, params, verbose):
     """State scaling, γ* and its (R, S) after balancing the states by the LMI solution itself.
 
-    The TB01ID scaling evens the matrix entries, not the solution: a weight pole at 1e-5 rad/s
+    The entry balancing evens the matrix entries, not the solution: a weight pole at 1e-5 rad/s
     makes S ~ 1e6 along the weight state and R ~ 1e-5 there, ten decades that the interior-point
     solver cannot resolve (it stops at a γ several times the optimum, or below it). With
     ``x = diag(d) x'`` the LMI variables become ``R' = D⁻¹RD⁻¹``, ``S' = DSD``, so
