@@ -51,6 +51,7 @@ _EXPORTS: dict[str, str] = {
     "HinfResult": "hinf",
     "HinfAssumptions": "hinf",
     "performance_weight": "hinf",
+    "makeweight": "hinf",
     "loop_metrics": "metrics",
     "step_metrics": "metrics",
     "LoopMetrics": "metrics",
@@ -94,7 +95,15 @@ def __dir__() -> list[str]:
 if TYPE_CHECKING:  # pragma: no cover - static analysers see the eager imports
     from .dk import DKIteration, DKResult, musyn
     from .frequency import log_grid, system_response
-    from .hinf import HinfAssumptions, HinfResult, augw, hinfsyn, mixsyn, performance_weight
+    from .hinf import (
+        HinfAssumptions,
+        HinfResult,
+        augw,
+        hinfsyn,
+        makeweight,
+        mixsyn,
+        performance_weight,
+    )
     from .lft import lft_lower, lft_upper, star
     from .metrics import LoopMetrics, StepMetrics, loop_metrics, step_metrics
     from .mu import (

@@ -10,6 +10,7 @@ from __future__ import annotations
 from .assumptions import HinfAssumptions
 from .mixsyn import augw, mixsyn
 from .synthesis import HinfResult, hinfsyn
-from .weights import performance_weight
+from .weights import makeweight, performance_weight
 
-__all__ = ["HinfAssumptions", "HinfResult", "augw", "hinfsyn", "mixsyn", "performance_weight"]
+__all__ = ["HinfAssumptions", "HinfResult", "augw", "hinfsyn", "makeweight", "mixsyn",
+           "performance_weight"]
