@@ -162,3 +162,63 @@ def test_performance_weight_closed_forms():
 def test_performance_weight_bad_input(args):
     with pytest.raises(DimensionError):
         performance_weight(*args)
+
+
+def _same(P, Q):
+    for name in ("A", "B", "C", "D"):
+        np.testing.assert_array_equal(getattr(P, name), getattr(Q, name), err_msg=name)
+
+
+@pytest.mark.parametrize("W1", [WP1, ct.ss(WP1), ct.tf([1, 2], [1, 0.2])])
+def test_siso_weight_broadcast_is_the_diagonal_weight(W1):
+    # MATLAB's augw (and python-control's) use a SISO weight W on a MIMO signal as W·I
+    G = _mimo_plant()
+    W2 = ct.tf([0.1, 1], [0.01, 1])
+    _same(augw(G, W1, W2, W1), augw(G, ct.append(W1, W1), ct.append(W2, W2), ct.append(W1, W1)))
+
+
+@pytest.mark.parametrize("W2", [0.01 * np.eye(2), [[0.01, 0.0], [0.0, 0.01]], np.array([[0.01]]),
+                                0.01])
+def test_constant_weights_are_static_systems(W2):
+    G = _mimo_plant()
+    _same(augw(G, WP1, W2), augw(G, ct.append(WP1, WP1), ct.ss([], [], [], 0.01 * np.eye(2))))
+
+
+def test_constant_non_square_weight():
+    G = _mimo_plant()
+    M = np.array([[1.0, -1.0]])  # penalise the difference of the two controls only
+    P = augw(G, WP1, M)
+    assert P.noutputs == 2 + 1 + 2
+    np.testing.assert_array_equal(P.D[2, 2:], M[0])
+
+
+@pytest.mark.filterwarnings("ignore:connect\\(\\) is deprecated:FutureWarning")  # control.augw
+def test_broadcast_matches_python_control_augw():
+    G = _mimo_plant()
+    W3 = ct.tf([1, 2], [1, 20])
+    ours = augw(G, WP1, 0.1 * np.eye(2), W3)
+    theirs = ct.augw(ct.ss(G), WP1, ct.ss([], [], [], 0.1 * np.eye(2)), W3)
+    for w in (0.01, 0.3, 5.0, 80.0):
+        np.testing.assert_allclose(ours(1j * w), theirs(1j * w), rtol=1e-10, atol=1e-12)
+
+
+def test_mixsyn_with_broadcast_weights_equals_explicit():
+    G = _mimo_plant()
+    a = mixsyn(G, WP1, 0.1)
+    b = mixsyn(G, ct.append(WP1, WP1), ct.ss([], [], [], 0.1 * np.eye(2)))
+    assert a.gamma == b.gamma and a.stable
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    ({"W1": ct.ss([], [], [], np.ones((2, 3)))}, r"W1 must have 2 input\(s\).*2x3"),
+    ({"W1": WP1, "W2": np.ones((1, 3))}, r"W2 must have 2 input\(s\).*plant's 2 inputs.*1x3"),
+    ({"W1": WP1, "W3": ct.append(WP1, WP1, WP1)}, r"W3 must have 2 input\(s\).*3x3"),
+    ({"W1": np.ones((2, 2, 2))}, r"W1 must be .*shape \(2, 2, 2\)"),
+    ({"W1": np.array([[1.0, np.nan], [0.0, 1.0]])}, "W1 has NaN/inf"),
+    ({"W1": 1j * np.eye(2)}, "W1 must be real"),
+    ({"W1": [["a", "b"]]}, "W1 must be"),
+    ({"W1": True}, "W1 must be"),
+])
+def test_broadcast_shape_errors(kwargs, match):
+    with pytest.raises(DimensionError, match=match):
+        augw(_mimo_plant(), **kwargs)

@@ -36,24 +36,38 @@ def _proper(name: str, W) -> None:
                         f"1/(s/1e3 + 1)^{num.size - den.size}.")
 
 
-def _weight(name: str, W, size: int) -> ct.StateSpace | None:
-    """Validated state-space weight with ``size`` inputs (``None`` when absent)."""
-    if W is None:
-        return None
-    if isinstance(W, numbers.Real) and not isinstance(W, bool):
+def _constant(name: str, W, size: int) -> ct.StateSpace:
+    """A number or a constant matrix as a static weight (a number or 1x1 means ``c·I``)."""
+    if isinstance(W, numbers.Real):
         c = finite_real(f"mixsyn: weight {name}", W, DimensionError)
         return ct.ss([], [], [], c * np.eye(size))
-    if not isinstance(W, ct.TransferFunction | ct.StateSpace):
-        raise DimensionError(f"mixsyn: {name} must be None, a number or an LTI system, got "
-                             f"{type(W).__name__}")
+    M = np.asarray(W)
+    if M.dtype == bool or not np.issubdtype(M.dtype, np.number) or M.ndim > 2:
+        raise DimensionError(f"mixsyn: {name} must be None, a number, a constant matrix or an "
+                             f"LTI system, got {type(W).__name__} of shape {M.shape}")
+    if np.iscomplexobj(M):
+        raise DimensionError(f"mixsyn: constant weight {name} must be real, got {W!r}")
+    M = np.atleast_2d(M.astype(float))
+    if not np.all(np.isfinite(M)):
+        raise DimensionError(f"mixsyn: weight {name} has NaN/inf entries ({W!r}); give finite "
+                             "numbers")
+    if M.shape == (1, 1):
+        M = M[0, 0] * np.eye(size)
+    return ct.ss([], [], [], M)
+
+
+def _diagonal(W: ct.StateSpace, size: int) -> ct.StateSpace:
+    """``W·I_size`` for a SISO ``W`` (MATLAB's augw broadcasts a SISO weight this way)."""
+    I = np.eye(size)
+    return ct.ss(*(np.kron(I, np.asarray(x, float)) for x in (W.A, W.B, W.C, W.D)))
+
+
+def _dynamic(name: str, W) -> ct.StateSpace:
     finite_lti(name, W)
     if not ct.isctime(W, strict=False):
         raise DimensionError(f"mixsyn: {name} must be continuous time, got dt = {W.dt!r}")
     _proper(name, W)
     W = ct.ss(W)
-    if W.ninputs != size:
-        raise DimensionError(f"mixsyn: {name} must have {size} input(s) to match the plant, "
-                             f"got {W.ninputs}")
     verdict = pole_stability(np.asarray(W.A, dtype=float))
     if not verdict.stable:
         raise AssumptionError(
@@ -61,6 +75,31 @@ def _weight(name: str, W, size: int) -> ct.StateSpace | None:
             "imaginary axis or in the right half-plane; no controller can stabilise a weight "
             "outside the loop (A1 fails). Remedy: move the pole to -eps, e.g. "
             "performance_weight(M, wB, A=1e-4) instead of an integrator.", assumption="A1")
+    return W
+
+
+def _weight(name: str, W, size: int, signal: str) -> ct.StateSpace | None:
+    """Validated state-space weight with ``size`` inputs (``None`` when absent).
+
+    A SISO weight on a ``size > 1`` signal becomes ``W·I``; ``signal`` names the plant's
+    channels the weight acts on, for the error message.
+    """
+    if W is None:
+        return None
+    if isinstance(W, ct.TransferFunction | ct.StateSpace):
+        W = _dynamic(name, W)
+    elif isinstance(W, numbers.Real | np.ndarray | list | tuple) and not isinstance(W, bool):
+        W = _constant(name, W, size)
+    else:
+        raise DimensionError(f"mixsyn: {name} must be None, a number, a constant matrix or an "
+                             f"LTI system, got {type(W).__name__}")
+    if W.ninputs == 1 and W.noutputs == 1 and size > 1:
+        W = _diagonal(W, size)
+    if W.ninputs != size:
+        raise DimensionError(
+            f"mixsyn: {name} must have {size} input(s) to match the plant's {size} {signal}, "
+            f"got a {W.noutputs}x{W.ninputs} (outputs x inputs) weight. Remedy: give a weight "
+            f"with {size} inputs, a SISO weight (used as {name}·I) or a number")
     return W
 
 
@@ -78,9 +117,11 @@ def augw(G, W1=None, W2=None, W3=None) -> ct.StateSpace:
     ----------
     G : control.StateSpace or control.TransferFunction
         Plant, ``ny x nu``.
-    W1, W2, W3 : LTI, number or None
-        Weights on ``S`` (``k1 x ny``), ``KS`` (``k2 x nu``) and ``T`` (``k3 x ny``); a number
-        ``c`` means ``c·I``. At least one must be given. Weights must be proper and stable.
+    W1, W2, W3 : LTI, number, constant matrix or None
+        Weights on ``S`` (``k1 x ny``), ``KS`` (``k2 x nu``) and ``T`` (``k3 x ny``). A number
+        ``c`` means ``c·I``, a constant matrix (e.g. ``0.01 * np.eye(2)``) a static weight, and
+        a SISO weight ``W`` on a MIMO signal the diagonal ``W·I`` (as MATLAB's ``augw``). At
+        least one must be given. Weights must be proper and stable.
 
     Returns
     -------
@@ -101,6 +142,14 @@ def augw(G, W1=None, W2=None, W3=None) -> ct.StateSpace:
     >>> P = augw(ct.tf([1], [1, 1]), W1=ct.tf([1], [1, 0.1]), W2=0.1)
     >>> P.ninputs, P.noutputs, P.nstates
     (2, 3, 2)
+
+    A SISO weight on a 2x2 plant is used on both channels:
+
+    >>> import numpy as np
+    >>> G2 = ct.ss(-np.eye(2), np.eye(2), np.eye(2), 0)
+    >>> P2 = augw(G2, W1=ct.tf([1], [1, 0.1]), W2=0.01 * np.eye(2))
+    >>> P2.ninputs, P2.noutputs, P2.nstates
+    (4, 6, 4)
     """
     if W1 is None and W2 is None and W3 is None:
         raise DimensionError("augw: give at least one of the weights W1 (on S), W2 (on KS), "
@@ -111,9 +160,9 @@ def augw(G, W1=None, W2=None, W3=None) -> ct.StateSpace:
     G = ct.ss(G)
     ny, nu = G.noutputs, G.ninputs
     Ag, Bg, Cg, Dg = (np.asarray(x, float) for x in (G.A, G.B, G.C, G.D))
-    (a1, b1, c1, d1) = _blocks(_weight("W1", W1, ny), ny)
-    (a2, b2, c2, d2) = _blocks(_weight("W2", W2, nu), nu)
-    (a3, b3, c3, d3) = _blocks(_weight("W3", W3, ny), ny)
+    (a1, b1, c1, d1) = _blocks(_weight("W1", W1, ny, "outputs"), ny)
+    (a2, b2, c2, d2) = _blocks(_weight("W2", W2, nu, "inputs"), nu)
+    (a3, b3, c3, d3) = _blocks(_weight("W3", W3, ny, "outputs"), ny)
     n1, n2, n3, ng = a1.shape[0], a2.shape[0], a3.shape[0], Ag.shape[0]
     k1, k2, k3 = d1.shape[0], d2.shape[0], d3.shape[0]
     Z = np.zeros
@@ -148,8 +197,9 @@ def mixsyn(G, W1=None, W2=None, W3=None, *, gamma_range: tuple[float, float] | N
     ----------
     G : control.StateSpace or control.TransferFunction
         Plant.
-    W1, W2, W3 : LTI, number or None
-        Weights on ``S``, ``KS``, ``T`` (any subset; see :func:`augw`).
+    W1, W2, W3 : LTI, number, constant matrix or None
+        Weights on ``S``, ``KS``, ``T`` (any subset; a SISO weight on a MIMO plant is
+        ``W·I``; see :func:`augw`).
     gamma_range, rtol, regularize, verbose
         As in :func:`~robustctl.hinf.hinfsyn`.
 
