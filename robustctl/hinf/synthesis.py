@@ -33,13 +33,13 @@ import numpy as np
 
 from .._backends import require
 from .._threads import single_blas_thread
-from .._validate import finite_lti
 from ..errors import AssumptionError, DimensionError, InfeasibleError, SolverError
 from ..lft import lft_lower
 from ..norms import hinf_norm
-from ..plant import GeneralizedPlant, Partition, as_generalized_plant, partition
+from ..plant import GeneralizedPlant, Partition, as_generalized_plant
 from ..stability import pole_stability
-from .assumptions import HinfAssumptions, check_assumptions, raise_for
+from .assumptions import HinfAssumptions
+from .design_plant import as_state_space, check_counts, check_regularize, design_plant
 from .feasibility import RiccatiTest, gamma_feasible, normalize
 
 __all__ = ["HinfResult", "hinfsyn"]
@@ -275,26 +275,6 @@ class _Search:
         return self.bisect(lo, hi, rtol)
 
 
-def _as_plant(P) -> ct.StateSpace:
-    if not isinstance(P, ct.StateSpace | ct.TransferFunction):
-        raise DimensionError(f"hinfsyn: P must be a control.StateSpace, got {type(P).__name__}")
-    finite_lti("P", P)  # before tf2ss: a tf with NaN coefficients hangs SLICOT TD04AD
-    if not ct.isctime(P, strict=False):
-        raise DimensionError(f"hinfsyn: P must be continuous time, got dt = {P.dt!r}; "
-                             "convert with control.d2c or design in continuous time")
-    return ct.tf2ss(P) if isinstance(P, ct.TransferFunction) else P
-
-
-def _check_counts(P: ct.StateSpace, nmeas, ncon) -> None:
-    for name, value, total in (("nmeas", nmeas, P.noutputs), ("ncon", ncon, P.ninputs)):
-        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-            raise DimensionError(f"hinfsyn: {name} must be an int, got {value!r}")
-        if not 1 <= value < total:
-            raise DimensionError(f"hinfsyn: {name} = {value} must be in 1..{total - 1} (P has "
-                                 f"{total} {'outputs' if name == 'nmeas' else 'inputs'}; the "
-                                 "last ones are the measured/control channels)")
-
-
 def _check_options(gamma_range, rtol, regularize):
     if not (isinstance(rtol, numbers.Real) and 0.0 < rtol < 1.0):
         raise DimensionError(f"hinfsyn: rtol must be a float in (0, 1), got {rtol!r}")
@@ -308,33 +288,8 @@ def _check_options(gamma_range, rtol, regularize):
             raise DimensionError(f"hinfsyn: gamma_range must satisfy 0 <= lo <= hi < inf, hi > 0; "
                                  f"got {gamma_range!r}")
         gamma_range = (lo, hi)
-    if regularize is not None and not (isinstance(regularize, numbers.Real) and regularize > 0):
-        raise DimensionError(f"hinfsyn: regularize must be None or a float eps > 0, got "
-                             f"{regularize!r}")
+    check_regularize(regularize, "hinfsyn")
     return gamma_range
-
-
-def _regularized(P: ct.StateSpace, nmeas: int, ncon: int, eps: float, a: HinfAssumptions):
-    """The design plant for ``regularize=eps`` and a sentence saying what changed."""
-    A, B, C, D = (np.array(x, dtype=float) for x in (P.A, P.B, P.C, P.D))
-    notes = []
-    if not (a.a1 and a.a3 and a.a4):
-        # P(s + eps): every pole and every invariant zero of P12, P21 moves left by eps
-        A = A - eps * np.eye(A.shape[0])
-        notes.append(f"designed on P(s + {eps:g}) (all poles and zeros shifted by -{eps:g})")
-    m, p = B.shape[1], C.shape[0]
-    if a.rank_d12 < ncon:  # extra error z_eps = eps * u, placed before the measurements
-        C = np.vstack([C[: p - nmeas], np.zeros((ncon, A.shape[0])), C[p - nmeas:]])
-        extra = np.hstack([np.zeros((ncon, m - ncon)), eps * np.eye(ncon)])
-        D = np.vstack([D[: p - nmeas], extra, D[p - nmeas:]])
-        notes.append(f"added the error channel {eps:g}·u (D12 was rank deficient)")
-        p += ncon
-    if a.rank_d21 < nmeas:  # extra disturbance w_eps entering the measurements as eps * w_eps
-        B = np.hstack([B[:, : m - ncon], np.zeros((A.shape[0], nmeas)), B[:, m - ncon:]])
-        extra = np.vstack([np.zeros((p - nmeas, nmeas)), eps * np.eye(nmeas)])
-        D = np.hstack([D[:, : m - ncon], extra, D[:, m - ncon:]])
-        notes.append(f"added the measurement noise {eps:g}·n (D21 was rank deficient)")
-    return ct.ss(A, B, C, D), "; ".join(notes)
 
 
 def _run_search(search: _Search, gamma_range, rtol: float) -> tuple[float, float]:
@@ -480,26 +435,15 @@ def hinfsyn(P, nmeas: int | None = None, ncon: int | None = None, *,
     if isinstance(P, GeneralizedPlant):
         gp = as_generalized_plant(P, nmeas, ncon, caller="hinfsyn")
         P, nmeas, ncon = gp.P, gp.nmeas, gp.ncon
-    P = _as_plant(P)
-    _check_counts(P, nmeas, ncon)
+    P = as_state_space(P, "hinfsyn")
+    check_counts(P, nmeas, ncon, "hinfsyn")
     gamma_range = _check_options(gamma_range, rtol, regularize)
     slycot = require("slycot", "H-infinity synthesis (SLICOT SB10AD)")
     with single_blas_thread():
-        part = partition(P, nmeas, ncon)
-        assumptions = check_assumptions(part)
-        notes: list[str] = []
-        # two passes: A3/A4 are only evaluated once A2 holds, so fixing A2 can reveal them
-        for _ in range(2):
-            if regularize is None or assumptions.holds:
-                break
-            P, change = _regularized(P, nmeas, ncon, float(regularize), assumptions)
-            part = partition(P, nmeas, ncon)
-            assumptions = check_assumptions(part)
-            notes.append(change)
-            if verbose:
-                print(f"hinfsyn: regularized: {change}", file=sys.stderr)
-        note = "; ".join(notes)
-        raise_for(part, assumptions)
+        design = design_plant(P, nmeas, ncon, regularize=regularize, verbose=verbose,
+                              caller="hinfsyn")
+        P, part, assumptions, note = (design.P, design.part, design.assumptions,
+                                      design.regularization)
         verified: dict[float, tuple[_Controller, object]] = {}
         test = RiccatiTest.build(normalize(part))
         search = _Search(test, verbose, _certifier(P, part, slycot, verified))
