@@ -50,6 +50,8 @@ _EXPORTS: dict[str, str] = {
     "augw": "hinf",
     "HinfResult": "hinf",
     "HinfAssumptions": "hinf",
+    "h2syn": "hinf",
+    "H2Result": "hinf",
     "performance_weight": "hinf",
     "makeweight": "hinf",
     "loop_metrics": "metrics",
@@ -96,9 +98,11 @@ if TYPE_CHECKING:  # pragma: no cover - static analysers see the eager imports
     from .dk import DKIteration, DKResult, musyn
     from .frequency import log_grid, system_response
     from .hinf import (
+        H2Result,
         HinfAssumptions,
         HinfResult,
         augw,
+        h2syn,
         hinfsyn,
         makeweight,
         mixsyn,

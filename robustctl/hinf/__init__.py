@@ -1,5 +1,6 @@
 """H-infinity synthesis: generalized plants (:func:`hinfsyn`), S/KS/T mixed sensitivity
-(:func:`augw`, :func:`mixsyn`) and performance weights (:func:`performance_weight`).
+(:func:`augw`, :func:`mixsyn`), weights (:func:`performance_weight`, :func:`makeweight`) and
+H2-optimal synthesis on the same plants (:func:`h2syn`).
 
 See :mod:`robustctl.hinf.synthesis` for the algorithm and its verification, and
 :mod:`robustctl.hinf.assumptions` for how A1–A4 are computed.
@@ -8,9 +9,10 @@ See :mod:`robustctl.hinf.synthesis` for the algorithm and its verification, and
 from __future__ import annotations
 
 from .assumptions import HinfAssumptions
+from .h2 import H2Result, h2syn
 from .mixsyn import augw, mixsyn
 from .synthesis import HinfResult, hinfsyn
 from .weights import makeweight, performance_weight
 
-__all__ = ["HinfAssumptions", "HinfResult", "augw", "hinfsyn", "makeweight", "mixsyn",
-           "performance_weight"]
+__all__ = ["H2Result", "HinfAssumptions", "HinfResult", "augw", "h2syn", "hinfsyn", "makeweight",
+           "mixsyn", "performance_weight"]
