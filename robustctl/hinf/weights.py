@@ -104,15 +104,17 @@ def makeweight(dcgain: float, point: tuple[float, float], hfgain: float,
                order: int = 1) -> ct.TransferFunction:
     r"""Stable, minimum-phase weight with a monotone gain from ``dcgain`` to ``hfgain``.
 
-    MATLAB's ``makeweight(dcgain, [freq, mag], hfgain, 0, order)``: ``|W(0)| = dcgain``,
-    ``|W(j freq)| = mag``, ``|W(j∞)| = hfgain``, with poles and zeros in Butterworth patterns,
+    The constraints of MATLAB's ``makeweight(dcgain, [freq, mag], hfgain, 0, order)``:
+    ``|W(0)| = dcgain``, ``|W(j freq)| = mag``, ``|W(j∞)| = hfgain``, with the poles and the
+    zeros each in a Butterworth pattern, as MATLAB documents for ``order > 1``:
 
     .. math:: |W(j\omega)|^2 = \frac{g_0^2 + g_\infty^2 (\omega/\omega_0)^{2N}}
               {1 + (\omega/\omega_0)^{2N}},
 
     so ``W(s) = g_0 B_N(s/(\omega_0 (g_0/g_\infty)^{1/N})) / B_N(s/\omega_0)`` with ``B_N`` the
     normalised Butterworth polynomial and ``\omega_0`` fixed by ``|W(j freq)| = mag``. For
-    ``N = 1`` this is ``(g_∞ s + ω_0 g_0) / (s + ω_0)``.
+    ``N = 1`` this is ``(g_∞ s + ω_0 g_0) / (s + ω_0)``, MATLAB's first-order weight (see the
+    example).
 
     Parameters
     ----------
