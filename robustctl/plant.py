@@ -213,10 +213,6 @@ class GeneralizedPlant:
         """The nine-matrix split at the controls and measurements (``w`` includes ``u_Δ``)."""
         return partition(self.P, self.nmeas, self.ncon)
 
-    def with_P(self, P) -> GeneralizedPlant:
-        """The same signal groups and blocks on another realization or scaling of ``P``."""
-        return replace(self, P=P)
-
     def close(self, K) -> GeneralizedPlant:
         """``N = F_l(P, K)`` (positive feedback ``u = K y``): inputs ``(u_Δ, w)``, outputs
         ``(y_Δ, z)``, the same blocks."""
