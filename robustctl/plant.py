@@ -189,11 +189,6 @@ class GeneralizedPlant:
         return _groups(_GROUPS_OUT, self._sizes[1])
 
     @property
-    def n_delta(self) -> tuple[int, int]:
-        """``(dim y_Δ, dim u_Δ)``: the shape of the ``M`` that ``Δ`` closes a loop with."""
-        return self._sizes[1][0], self._sizes[0][0]
-
-    @property
     def perf_shape(self) -> tuple[int, int]:
         """``(dim w, dim z)``: the shape of the performance block (MATLAB ``mussv`` order)."""
         return self._sizes[0][1], self._sizes[1][1]
@@ -239,7 +234,7 @@ class GeneralizedPlant:
             raise DimensionError(
                 f"scale_uncertainty: d must hold {len(blocks)} positive scalings (one per "
                 f"block of {blocks!r}), got {d!r}")
-        n_y, n_u = self.n_delta
+        n_y, n_u = blocks.m_shape
         P = self.P
         out_scale = np.concatenate(
             [np.repeat(d, [b.cols for b in blocks]), np.ones(P.noutputs - n_y)])

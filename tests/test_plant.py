@@ -31,15 +31,17 @@ def test_signal_groups_and_shapes():
     gp = GeneralizedPlant(_P, nmeas=1, ncon=1, blocks=[("complex", 1)], name="demo")
     assert gp.inputs == {"u_delta": slice(0, 1), "w": slice(1, 2), "u": slice(2, 3)}
     assert gp.outputs == {"y_delta": slice(0, 1), "z": slice(1, 2), "y": slice(2, 3)}
-    assert gp.n_delta == (1, 1) and gp.perf_shape == (1, 1)
+    assert gp.blocks.m_shape == (1, 1) and gp.perf_shape == (1, 1)
     assert gp.blocks == BlockStructure([("complex", 1)])
     assert gp.rp_blocks == gp.blocks.with_performance(1, 1)
     plain = GeneralizedPlant(_P, nmeas=1, ncon=1)
-    assert plain.blocks is None and plain.n_delta == (0, 0) and plain.perf_shape == (2, 2)
+    assert plain.blocks is None and plain.inputs["u_delta"] == slice(0, 0)
+    assert plain.outputs["y_delta"] == slice(0, 0) and plain.perf_shape == (2, 2)
     # a full 2 × 1 block takes 1 output (y_Δ) and 2 inputs (u_Δ)
     P = _random_plant(np.random.default_rng(0), groups_in=(2, 1, 1), groups_out=(1, 2, 1))
     full = GeneralizedPlant(P, nmeas=1, ncon=1, blocks=[("full", 2, 1)])
-    assert full.n_delta == (1, 2) and full.perf_shape == (1, 2)
+    assert full.blocks.m_shape == (1, 2) and full.perf_shape == (1, 2)
+    assert full.inputs["u_delta"] == slice(0, 2) and full.outputs["y_delta"] == slice(0, 1)
 
 
 def test_partition_is_the_nine_matrix_split():
@@ -154,7 +156,7 @@ def test_musyn_accepts_a_generalized_plant():
 def test_distillation_problem_is_a_generalized_plant():
     prob = distillation_problem()
     assert isinstance(prob, GeneralizedPlant)
-    assert (prob.nmeas, prob.ncon, prob.perf_shape, prob.n_delta) == (2, 2, (2, 2), (2, 2))
+    assert (prob.nmeas, prob.ncon, prob.perf_shape, prob.blocks.m_shape) == (2, 2, (2, 2), (2, 2))
 
 
 def test_robust_analysis_and_gain_curve_accept_the_closed_loop():

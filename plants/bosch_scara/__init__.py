@@ -1,4 +1,4 @@
-"""The Bosch SCARA joint servo models (SPEC §3), derived from the robot core.
+"""The Bosch SCARA joint servo models (thesis §4.6, Appendix B), derived from the robot core.
 
 - :func:`parameters`: every number of the model with unit and source;
 - :func:`joint_model`: the 6-state servo model (inputs ``u``, ``tau_LD``; output ``theta_L``);

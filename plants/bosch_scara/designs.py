@@ -167,7 +167,7 @@ def perturbed_family(K: ct.StateSpace, problem: RobustProblem, points: int, t: n
     return members
 
 
-#: §4.6.6 weights (M is "not given" in the thesis: SPEC §4 fixes 1.5)
+#: thesis §4.6.6 weights (M is "not given" in the thesis; 1.5 as in §4.6.1, S&P Example 2.11)
 LPV_WEIGHTS = {"M": 1.5, "wc": 10.0, "A": 1e-4, "Wu": 1.0}
 
 
@@ -211,7 +211,7 @@ def lpv_box_plants(scale: float) -> tuple[PolytopicSystem, PolytopicSystem]:
 
 
 def lpv_spiral(centre, halfwidth) -> Callable[[float], np.ndarray]:
-    """SPEC §3 / thesis Eq. 137: ``p(t) = c + h ⊙ e^(−4t) (cos 100t, sin 100t)``."""
+    """Thesis Eq. 137: ``p(t) = c + h ⊙ e^(−4t) (cos 100t, sin 100t)``."""
     c, h = np.asarray(centre, dtype=float), np.asarray(halfwidth, dtype=float)
     return lambda t: c + h * np.exp(-4 * t) * np.array([np.cos(100 * t), np.sin(100 * t)])
 

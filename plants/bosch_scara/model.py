@@ -1,4 +1,4 @@
-"""Bosch SCARA joint servo models (SPEC §3): nominal, uncertain (LFT) and polytopic LPV.
+"""Bosch SCARA joint servo models (thesis §4.6, App. B): nominal, uncertain (LFT), polytopic LPV.
 
 Per joint (motor, gearbox ``N``, torsion spring ``Ks`` / damper ``Ds`` to the link, PI current
 loop), with states ``x = (θ_L, θ̇_L, N θ_m − θ_L, θ̇_m, i, x6)``, inputs ``(u, τ_LD)`` and output
@@ -106,7 +106,7 @@ def joint_model(
     Ks: float | None = None,
     overrides: Mapping[str, float] | None = None,
 ) -> control.StateSpace:
-    """The 6-state servo model of a Bosch SCARA joint (SPEC §3).
+    """The 6-state servo model of a Bosch SCARA joint (thesis §4.6, Appendix B).
 
     Parameters
     ----------

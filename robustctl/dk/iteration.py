@@ -205,7 +205,7 @@ def _problem(P, blocks, nmeas, ncon, omega) -> _Problem:
                              "GeneralizedPlant(..., blocks=...)")
     nw, nz = plant.perf_shape
     if nz < 1 or nw < 1:
-        n_ydelta, n_udelta = plant.n_delta
+        n_ydelta, n_udelta = plant.blocks.m_shape
         raise DimensionError(
             f"P has {P.noutputs} outputs and {P.ninputs} inputs, but the blocks {plant.blocks!r} "
             f"take {n_ydelta} outputs and {n_udelta} inputs and nmeas = {plant.nmeas}, ncon = "
