@@ -18,7 +18,7 @@ import numpy as np
 
 from .._validate import finite_lti, frequencies
 from ..errors import AssumptionError, DimensionError
-from ..plant import GeneralizedPlant
+from ..plant import GeneralizedPlant, as_generalized_plant
 from ..stability import stability
 from ..uncertain import BlockStructure
 from .bounds import as_structure
@@ -135,6 +135,7 @@ def analysis_model(N, blocks, perf_shape, caller: str):
     blocks and performance shape; any also passed must agree with them.
     """
     if isinstance(N, GeneralizedPlant):
+        N = as_generalized_plant(N, blocks=blocks, caller=caller)  # blocks must agree
         if N.nmeas or N.ncon:
             raise DimensionError(
                 f"{caller}: N still has control channels (nmeas = {N.nmeas}, ncon = {N.ncon}); "
@@ -142,9 +143,6 @@ def analysis_model(N, blocks, perf_shape, caller: str):
         if N.blocks is None:
             raise DimensionError(f"{caller}: the GeneralizedPlant N has no uncertainty blocks; "
                                  "give GeneralizedPlant(..., blocks=...)")
-        if blocks is not None and as_structure(blocks) != N.blocks:
-            raise DimensionError(f"{caller}: blocks {blocks!r} contradict N's {N.blocks!r}; "
-                                 "pass N alone")
         if perf_shape is not None and _perf(perf_shape) != N.perf_shape:
             raise DimensionError(f"{caller}: perf_shape {perf_shape!r} contradicts N's "
                                  f"{N.perf_shape}; pass N alone")
