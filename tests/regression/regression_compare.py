@@ -55,7 +55,9 @@ MARGIN = 5.0
 TOLERANCES: tuple[Tolerance, ...] = (
     Tolerance("*wall_time*", math.inf, math.inf,
               "timings are machine load, not results: recorded, never compared"),
-    Tolerance("*time_s", math.inf, math.inf, "timings: recorded, never compared"),
+    Tolerance("*figures_time_s", math.inf, math.inf,
+              "time spent drawing a section's figures: recorded, never compared (a pattern "
+              "'*time_s' also skipped results such as the LPV spiral's rise and settling times)"),
     Tolerance("*seconds*", math.inf, math.inf, "timings: recorded, never compared"),
     Tolerance("*wall_s", math.inf, math.inf, "timings (a simulation's wall time): never compared"),
     Tolerance("*controller_poles*", math.inf, math.inf,
