@@ -94,6 +94,9 @@ _EXPORTS: dict[str, str] = {
     "SweepResult": "sweep",
     "parameter_grid": "sweep",
     "task_rng": "sweep",
+    # progress of long loops: the robustctl.* loggers and verbose (docs/conventions.md)
+    "Progress": "progress",
+    "log_progress": "progress",
     # configuration and control selection (thesis ch. 6)
     "Task": "selection",
     "Candidate": "selection",

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import logging
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -95,22 +94,6 @@ def _executor(args: argparse.Namespace) -> Iterator[object]:
                 yield client
 
 
-@contextmanager
-def _progress_lines() -> Iterator[None]:
-    """Show the sweep's INFO progress lines on stderr (when stderr is not a terminal)."""
-    logger = logging.getLogger("robustctl.sweep")
-    handler = logging.StreamHandler(sys.stderr)
-    handler.setFormatter(logging.Formatter("%(message)s"))
-    previous = logger.level
-    logger.addHandler(handler)
-    logger.setLevel(logging.INFO)
-    try:
-        yield
-    finally:
-        logger.removeHandler(handler)
-        logger.setLevel(previous)
-
-
 def run(args: argparse.Namespace) -> int:
     """Run the sweep of ``args``; 0 when every task succeeded, 1 otherwise."""
     from .sweep import sweep
@@ -123,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
     out = args.out if args.out is not None else Path("reports/out/sweeps") / definition.name
     fn, inputs = definition.prepare(args.quick)
     chunksize = args.chunksize if args.chunksize is not None else definition.chunksize
-    with _executor(args) as executor, _progress_lines():
+    with _executor(args) as executor:
         res = sweep(fn, inputs, executor=executor, chunksize=chunksize,
                     store=out / ("tasks-quick" if args.quick else "tasks"), verbose=True,
                     label=definition.name)

@@ -398,7 +398,7 @@ def select_configuration(
     executor : optional
         Passed to :func:`robustctl.sweep.sweep` (``None``: serial).
     verbose : bool
-        Progress of the evaluation sweep.
+        Progress of the evaluation sweep on stderr (:func:`robustctl.sweep.sweep`).
 
     Returns
     -------

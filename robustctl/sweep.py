@@ -26,7 +26,6 @@ import json
 import logging
 import math
 import os
-import sys
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import Executor, as_completed
@@ -37,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from .errors import DimensionError, InvalidOptionError
+from .progress import Progress
 
 __all__ = ["SweepDefinition", "SweepResult", "parameter_grid", "sweep", "task_rng"]
 
@@ -288,35 +288,6 @@ def _open_store(store: Path, fingerprint: str, n: int) -> dict[int, dict]:
     return done
 
 
-class _Progress:
-    """A bar on a terminal, INFO log lines otherwise, nothing when not verbose."""
-
-    def __init__(self, total: int, verbose: bool, label: str) -> None:
-        self.total, self.verbose, self.label = total, verbose, label
-        self.tty = verbose and sys.stderr.isatty()
-        self.done, self.failed, self.t0 = 0, 0, time.perf_counter()
-        self.next_log = 0.1
-
-    def update(self, records: list[dict]) -> None:
-        self.done += len(records)
-        self.failed += sum(not r["ok"] for r in records)
-        if not self.verbose or not self.total:
-            return
-        frac = self.done / self.total
-        elapsed = time.perf_counter() - self.t0
-        text = (f"{self.label}: {self.done}/{self.total} tasks, {self.failed} failed, "
-                f"{elapsed:.1f} s")
-        if self.tty:
-            filled = int(30 * frac)
-            sys.stderr.write(f"\r[{'#' * filled}{'.' * (30 - filled)}] {text}")
-            if self.done == self.total:
-                sys.stderr.write("\n")
-            sys.stderr.flush()
-        elif frac >= self.next_log or self.done == self.total:
-            _log.info(text)
-            self.next_log = math.floor(frac * 10 + 1) / 10
-
-
 def _dtype(name: str, values: list[Scalar]) -> tuple[str, Any]:
     present = [v for v in values if v is not None]
     if present and all(isinstance(v, str) for v in present):
@@ -378,7 +349,7 @@ def sweep(
     chunksize: int = 1,
     seed: int | None = None,
     store: str | os.PathLike | None = None,
-    verbose: bool = True,
+    verbose: bool = False,
     label: str = "sweep",
 ) -> SweepResult:
     """Run ``fn(**row)`` (and ``rng=`` when ``seed`` is given) for every ``row`` of ``inputs``.
@@ -401,7 +372,8 @@ def sweep(
     store : path, optional
         Folder for resumable results (see the module docstring).
     verbose : bool
-        Progress bar on a terminal, else INFO lines on the ``robustctl.sweep`` logger.
+        Progress on stderr: a bar on a terminal, else a status line every tenth of the tasks
+        (:class:`robustctl.progress.Progress`, logger ``robustctl.sweep``).
     label : str
         Name shown in the progress.
 
@@ -441,14 +413,16 @@ def sweep(
         record["seconds"] = 0.0
     todo = [(i, rows[i]) for i in range(len(rows)) if i not in records]
     chunks = [todo[k:k + chunksize] for k in range(0, len(todo), chunksize)]
-    progress = _Progress(len(rows), verbose, label)
-    progress.done = loaded
-    for batch in _batches(pool, fn, chunks, seed):
-        for record in batch:
-            records[record["index"]] = record
-            if folder is not None and record["ok"]:
-                _atomic_write(folder / f"task-{record['index']:06d}.json", record)
-        progress.update(batch)
+    failed = 0
+    with Progress(_log, len(rows), verbose=verbose, label=label, unit="tasks") as progress:
+        progress.step(n=loaded, postfix="0 failed")
+        for batch in _batches(pool, fn, chunks, seed):
+            for record in batch:
+                records[record["index"]] = record
+                if folder is not None and record["ok"]:
+                    _atomic_write(folder / f"task-{record['index']:06d}.json", record)
+            failed += sum(not r["ok"] for r in batch)
+            progress.step(n=len(batch), postfix=f"{failed} failed")
     table, outputs = _table(rows, records)
     return SweepResult(table, tuple(rows[0]), outputs, len(todo), loaded,
                        time.perf_counter() - t0)

@@ -196,9 +196,11 @@ def test_progress_lines_on_stderr(capsys):
         omega=OMEGA[::3],
         max_iter=1,
         fit_order=1,
+        verbose=True,
     )
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 2 and err[0].startswith("musyn: iteration 0") and "peak mu upper" in err[1]
+    assert len(err) == 2 and err[0].startswith("robustctl.dk: iteration 0/1: ")
+    assert "peak μ upper" in err[1]
 
 
 def test_bad_channel_counts_raise():

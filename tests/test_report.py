@@ -17,6 +17,7 @@ from robustctl.report import Comparison, SectionResult
 from robustctl.report._folder import OutputExistsError
 from robustctl.report._markup import markdown_to_html
 from robustctl.report.builder import REPORT_MARKER, VERSIONED_PACKAGES, Report, SectionFailed
+from robustctl.report.section import section_logger
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -43,8 +44,7 @@ def _intro(*, quick=False, verbose=True):
 
 
 def _analysis(*, quick=False, verbose=True):
-    if verbose:
-        print("analysis: working", file=sys.stderr)
+    section_logger("analysis")(verbose, "working")
     return SectionResult(
         "Analysis",
         "Two figures.",
@@ -99,7 +99,7 @@ class _Collector(HTMLParser):
 
 def test_build_writes_a_complete_self_contained_report(tmp_path, fake_sections, capsys):
     out = tmp_path / "demo"
-    built = _report(fake_sections).build(out, quick=True)
+    built = _report(fake_sections).build(out, quick=True, verbose=True)
     assert built.out == out and set(built.section_times) == {"intro", "analysis"}
     assert sorted(p.name for p in out.iterdir()) == ["figures", "index.html", "report.md",
                                                      "results.json"]
@@ -119,8 +119,12 @@ def test_build_writes_a_complete_self_contained_report(tmp_path, fake_sections, 
     assert "Introduction &lt;model&gt;" in html_text and "<model>" not in html_text
     assert "<em>design</em>" in html_text  # caption markup
     err = capsys.readouterr().err
-    assert "[1/2] intro ..." in err and "[2/2] analysis: Analysis done in" in err
-    assert "analysis: working" in err  # the section's own verbose output
+    lines = err.splitlines()
+    # one line per section, with its time, then the section's own verbose output, one style
+    assert lines[0].startswith("robustctl.report: [1/2] intro: Introduction <model> done in ")
+    assert lines[1] == "robustctl.report.analysis: working"
+    assert lines[2].startswith("robustctl.report: [2/2] analysis: Analysis done in ")
+    assert lines[3].startswith("robustctl.report: report 'demo' written to ")
 
 
 def test_results_json_schema_and_markdown(tmp_path, fake_sections):

@@ -2,7 +2,7 @@
 
 Registered as ``bosch-scara`` in the entry-point group ``robustctl.reports``; build it with
 ``robustctl report bosch-scara [--quick]``. Each section is a module of
-:mod:`plants.bosch_scara.sections` with ``run(*, quick=False, verbose=True) -> SectionResult``;
+:mod:`plants.bosch_scara.sections` with ``run(*, quick=False, verbose=False) -> SectionResult``;
 the modules are imported only when the report is built. Each build makes one
 :class:`plants.bosch_scara.designs.Designs` and hands it to the sections that take a ``context``,
 so a design several sections use (the μ controller, the §4.6.2 H∞ controller) is computed once.

@@ -43,7 +43,7 @@ best iterate) is the same as for D-K.
 from __future__ import annotations
 
 import dataclasses
-import sys
+import logging
 import time
 from dataclasses import dataclass
 
@@ -63,11 +63,14 @@ from ..hinf import hinfsyn
 from ..lft import as_statespace, lft_lower
 from ..mu import mussv, robust_analysis
 from ..plant import GeneralizedPlant, as_generalized_plant
+from ..progress import Progress
 from ..stability import pole_stability
 from ..uncertain import BlockStructure
 from .gscaling import DGData, DGFit, dg_data, dg_scaled_plant, fit_dgscales
 from .result import DKIteration, DKResult
 from .scaling import ScalingFit, augmented_scalings, channel_groups, fit_dscales, scaled_plant
+
+_log = logging.getLogger("robustctl.dk")
 
 __all__ = ["musyn"]
 
@@ -94,6 +97,7 @@ class _Options:
     tol: float
     target: float | None
     verbose: bool
+    progress: Progress | None = None  # the iteration's progress while it runs
 
 
 @dataclass(frozen=True)
@@ -124,7 +128,7 @@ def musyn(
     tol: float = 5e-3,
     target: float | None = None,
     method: str | None = None,
-    verbose: bool = True,
+    verbose: bool = False,
 ) -> DKResult:
     """μ-synthesis by D-K iteration (complex D-scales) or D,G-K iteration (mixed D,G-scales).
 
@@ -162,7 +166,7 @@ def musyn(
         block). Default: ``"dgk"`` when the uncertainty blocks include a real one, else ``"dk"``.
         Either way every iterate is analysed with the mixed-μ bounds.
     verbose : bool
-        One progress line per iterate on stderr.
+        One progress line per iterate on stderr (a bar on a terminal); logger ``robustctl.dk``.
 
     Returns
     -------
@@ -268,6 +272,12 @@ def _problem(P, blocks, nmeas, ncon, omega) -> _Problem:
 
 
 def _iterate(problem: _Problem, options: _Options) -> DKResult:
+    with Progress(_log, options.max_iter + 1, verbose=options.verbose, label="musyn",
+                  unit="iterates") as progress:
+        return _run(problem, dataclasses.replace(options, progress=progress))
+
+
+def _run(problem: _Problem, options: _Options) -> DKResult:
     t0 = time.perf_counter()
     first = _synthesize(problem.plant.P, problem)
     iterate, analysis = _record(
@@ -540,14 +550,12 @@ def _group_magnitudes(dscales: list, blocks: BlockStructure) -> np.ndarray:
 
 
 def _progress(options: _Options, it: DKIteration) -> None:
-    if not options.verbose:
-        return
     secs = it.seconds_synthesis + it.seconds_mu + it.seconds_fit
-    print(
-        f"musyn: iteration {it.index}: K order {it.controller_order}, D-scale order "
-        f"{it.dscale_order}, gamma {it.gamma:.4f}, peak mu upper {it.peak_mu_upper:.4f}, "
-        f"lower {it.peak_mu_lower:.4f} ({secs:.1f} s)",
-        file=sys.stderr,
+    note = f"; {it.note}" if it.note else ""
+    options.progress.step(
+        f"iteration {it.index}/{options.max_iter}: K order {it.controller_order}, D-scale order "
+        f"{it.dscale_order}, gamma {it.gamma:.4f}, peak μ upper {it.peak_mu_upper:.4f}, "
+        f"lower {it.peak_mu_lower:.4f} ({secs:.1f} s){note}"
     )
 
 

@@ -8,8 +8,8 @@ and the repair are written here once.
 
 from __future__ import annotations
 
+import logging
 import numbers
-import sys
 from dataclasses import dataclass
 
 import control as ct
@@ -18,7 +18,10 @@ import numpy as np
 from .._validate import finite_lti
 from ..errors import DimensionError
 from ..plant import Partition, partition
+from ..progress import log_progress
 from .assumptions import HinfAssumptions, check_assumptions, raise_for
+
+_log = logging.getLogger("robustctl.hinf")
 
 __all__ = ["DesignPlant", "as_state_space", "check_counts", "check_regularize", "design_plant"]
 
@@ -97,7 +100,6 @@ def design_plant(P: ct.StateSpace, nmeas: int, ncon: int, *, regularize: float |
         part = partition(P, nmeas, ncon)
         assumptions = check_assumptions(part)
         notes.append(change)
-        if verbose:
-            print(f"{caller}: regularized: {change}", file=sys.stderr)
+        log_progress(_log, f"{caller}: regularized: {change}", verbose=verbose)
     raise_for(part, assumptions)
     return DesignPlant(P, part, assumptions, "; ".join(notes))

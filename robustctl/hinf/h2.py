@@ -139,7 +139,7 @@ def h2syn(P, nmeas: int | None = None, ncon: int | None = None, *,
         ``P(s + eps)``, or add ``eps``-weighted control / noise channels); recorded in
         ``H2Result.regularization``. Default: failing assumptions raise.
     verbose : bool
-        Print what ``regularize`` changed on stderr.
+        Print what ``regularize`` changed on stderr (logger ``robustctl.hinf``).
 
     Returns
     -------

@@ -22,9 +22,9 @@ problems ran 4–170x slower on the development machine (issue 4).
 
 from __future__ import annotations
 
+import logging
 import math
 import numbers
-import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -37,10 +37,13 @@ from ..errors import AssumptionError, DimensionError, InfeasibleError, SolverErr
 from ..lft import lft_lower
 from ..norms import hinf_norm
 from ..plant import GeneralizedPlant, Partition, as_generalized_plant
+from ..progress import log_progress
 from ..stability import pole_stability
 from .assumptions import HinfAssumptions
 from .design_plant import as_state_space, check_counts, check_regularize, design_plant
 from .feasibility import RiccatiTest, gamma_feasible, normalize
+
+_log = logging.getLogger("robustctl.hinf")
 
 __all__ = ["HinfResult", "hinfsyn"]
 
@@ -204,9 +207,8 @@ class _Search:
             ok, how, self.distrust = True, "closed loop (Riccati test said no)", True
         elif ok and confirm and not self.certify(gamma):
             ok, how = False, "Riccati, but no controller achieves it"
-        if self.verbose:
-            print(f"hinfsyn: iteration {self.iterations:2d}  gamma = {gamma:.6g}  "
-                  f"{'feasible' if ok else 'infeasible'} ({how})", file=sys.stderr)
+        log_progress(_log, f"hinfsyn: iteration {self.iterations:2d}  gamma = {gamma:.6g}  "
+                     f"{'feasible' if ok else 'infeasible'} ({how})", verbose=self.verbose)
         return ok
 
     def bracket_up(self, lo: float, start: float) -> tuple[float, float]:
@@ -240,10 +242,9 @@ class _Search:
             if self.distrust or not self.certify(lo):
                 return lo, hi
             self.distrust, hi = True, lo
-            if self.verbose:
-                print(f"hinfsyn: gamma = {lo:.6g} achieved by the controller although the "
-                      "Riccati test said no: searching lower with closed-loop checks",
-                      file=sys.stderr)
+            log_progress(_log, f"hinfsyn: gamma = {lo:.6g} achieved by the controller although "
+                         "the Riccati test said no: searching lower with closed-loop checks",
+                         verbose=self.verbose)
             lo = self._below(lo)
             if lo <= 0.0:
                 return 0.0, hi
@@ -404,7 +405,7 @@ def hinfsyn(P, nmeas: int | None = None, ncon: int | None = None, *,
         change is recorded in ``HinfResult.regularization`` and the result's ``P``. Default:
         failing assumptions raise.
     verbose : bool
-        Print one line per fixed-γ synthesis on stderr.
+        Print one line per fixed-γ test on stderr (logger ``robustctl.hinf``).
 
     Returns
     -------

@@ -41,7 +41,7 @@ relative to γ) is checked in floating point before it is returned.
 
 from __future__ import annotations
 
-import sys
+import logging
 import time
 
 import numpy as np
@@ -49,6 +49,7 @@ import scipy.linalg as sla
 
 from ..errors import DimensionError, InfeasibleError, SolverError
 from ..plant import Partition
+from ..progress import log_progress
 from ._lmi import brl_residual, check_polytope, common_scaling, cvx, solve, sym
 from ._plant import add_prefilter, closed_loop, partition, require_constant
 from ._reconstruct import explicit_controllers
@@ -77,9 +78,11 @@ _SDP_RTOL = 1e-3
 _END_BOUNDS = (10.0, 100.0)
 
 
+_LOGGER = logging.getLogger("robustctl.lpv")
+
+
 def _log(verbose: bool, msg: str) -> None:
-    if verbose:
-        print(f"lpv_hinfsyn: {msg}", file=sys.stderr, flush=True)
+    log_progress(_LOGGER, f"lpv_hinfsyn: {msg}", verbose=verbose)
 
 
 def _bases(v: Partition) -> tuple[np.ndarray, np.ndarray]:
@@ -644,7 +647,8 @@ def lpv_hinfsyn(
         ``ncon × ncon`` filter W_f placed in front of the control inputs (``u_plant = W_f u``),
         the remedy for a parameter-dependent B2 / D12 when W_f is strictly proper.
     verbose : bool
-        One progress line per stage on stderr.
+        One progress line per stage (SDP solve, balancing pass) on stderr (logger
+        ``robustctl.lpv``).
 
     Returns
     -------

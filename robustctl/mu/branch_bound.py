@@ -25,6 +25,7 @@ import numpy as np
 
 from .._threads import single_blas_thread
 from ..errors import DimensionError, InvalidOptionError, UncertaintyError
+from ..progress import log_progress
 from ..uncertain import BlockStructure
 from . import lower as _lower
 from . import upper as _upper
@@ -219,7 +220,7 @@ def mu_branch_and_bound(
     seed : int
         Seed of the lower bound's random starts.
     verbose : bool
-        Log each level (logger ``robustctl.mu.branch_bound``, INFO).
+        Print each level on stderr (logger ``robustctl.mu.branch_bound``).
 
     Returns
     -------
@@ -275,10 +276,8 @@ def mu_branch_and_bound(
                 low, delta = 1.0 / best[0], best[1]
             if verdict == "clear":
                 up = beta
-            if verbose:
-                _log.info(
-                    "level β=%.6g: %s after %d boxes; μ ∈ [%.6g, %.6g]", beta, verdict, n, low, up
-                )
+            log_progress(_log, f"level β={beta:.6g}: {verdict} after {n} boxes; "
+                         f"μ ∈ [{low:.6g}, {up:.6g}]", verbose=verbose)
             if verdict == "budget" and used >= max_boxes:
                 reason = "max_boxes"
                 break

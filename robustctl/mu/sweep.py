@@ -12,7 +12,8 @@ lower bound at its peak gets the local ascent of :func:`robustctl.mu.lower.polis
 
 from __future__ import annotations
 
-import sys
+import logging
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,10 +22,13 @@ from .._threads import single_blas_thread
 from .._validate import finite_lti, frequencies
 from ..errors import DimensionError
 from ..frequency import log_grid, system_response
+from ..progress import log_progress
 from . import lower as _lower
 from . import upper as _upper
 from .bounds import as_structure, check_matrices, scalings
 from .layout import layout_of
+
+_log = logging.getLogger("robustctl.mu")
 
 __all__ = ["MuResult", "mussv"]
 
@@ -224,7 +228,7 @@ def mussv(
     stride : int
         Spacing of the cold-started points; the others are warm-started from them.
     verbose : bool
-        Print a progress line on stderr.
+        Print the result's summary and time on stderr (logger ``robustctl.mu``).
 
     Returns
     -------
@@ -244,6 +248,7 @@ def mussv(
     >>> round(r.peak_upper, 3), round(r.peak_lower, 3)
     (2.0, 2.0)
     """
+    start = time.perf_counter()
     bs = as_structure(blocks)
     w, M, evaluate = _data(sys_or_frd, omega)
     M = check_matrices(M, bs, argname="the frequency response")
@@ -277,8 +282,8 @@ def mussv(
         delta=low.delta,
         blocks=bs,
     )
-    if verbose:
-        print(f"mussv: {result.summary()}", file=sys.stderr)
+    log_progress(_log, f"mussv: {w.size} frequencies in {time.perf_counter() - start:.2f} s: "
+                 f"{result.summary()}", verbose=verbose)
     return result
 
 

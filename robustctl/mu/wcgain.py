@@ -13,19 +13,23 @@ lower bound's Δ at the worst frequency, scaled to the level, gives ``σ̄(F_u(N
 
 from __future__ import annotations
 
-import sys
+import logging
+import time
 from dataclasses import dataclass
 
 import numpy as np
 
 from .._threads import single_blas_thread
 from .._validate import frequencies
+from ..progress import log_progress
 from ..uncertain import BlockStructure
 from . import lower as _lower
 from . import upper as _upper
 from .layout import layout_of
 from .robust import _perf, _sub, analysis_model, check_stable, split_channels
 from .sweep import _data, mussv
+
+_log = logging.getLogger("robustctl.mu")
 
 __all__ = ["WorstCaseGainCurve", "worst_case_gain_curve"]
 
@@ -111,7 +115,7 @@ def worst_case_gain_curve(
     n_levels: int = 12,
     rtol: float = 1e-3,
     seed: int = 0,
-    verbose: bool = True,
+    verbose: bool = False,
 ) -> WorstCaseGainCurve:
     """Worst-case performance gain as the uncertainty is scaled from 0 to the RS limit.
 
@@ -134,7 +138,7 @@ def worst_case_gain_curve(
     seed : int
         Seed of the lower-bound searches.
     verbose : bool
-        Print a progress line on stderr.
+        Print a line with the sizes and the time on stderr (logger ``robustctl.mu``).
 
     Returns
     -------
@@ -160,6 +164,7 @@ def worst_case_gain_curve(
     >>> [round(float(g), 3) for g in c.lower]  # reached by δ = α
     [0.2, 0.4]
     """
+    start = time.perf_counter()
     N, bs, perf_shape = analysis_model(N, blocks, perf_shape, "worst_case_gain_curve")
     omega = None if omega is None else frequencies("omega", omega)
     n_y, n_u = split_channels(N, bs, perf_shape)
@@ -186,11 +191,8 @@ def worst_case_gain_curve(
         upper = gam.max(axis=1)
         worst = np.argmax(gam, axis=1)
         lower, perts = _concrete(layout, bs, resp, levels, worst, gam_lo, n_y, n_u, seed)
-    if verbose:
-        print(
-            f"worst_case_gain_curve: {J} levels × {K} frequencies, RS limit {rs_limit:.4g}",
-            file=sys.stderr,
-        )
+    log_progress(_log, f"worst_case_gain_curve: {J} levels × {K} frequencies, RS limit "
+                 f"{rs_limit:.4g} ({time.perf_counter() - start:.2f} s)", verbose=verbose)
     return WorstCaseGainCurve(levels, upper, lower, w[worst], float(rs_limit), perts)
 
 

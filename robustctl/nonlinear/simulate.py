@@ -19,6 +19,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..errors import DimensionError, InvalidOptionError, SolverError
+from ..progress import log_progress
 from ..robot import Robot
 from . import _kernel
 from .actuator import JointServo
@@ -212,7 +213,7 @@ def simulate(
     n_points : int
         Size of the output grid.
     verbose : bool
-        Log progress (every 10 % of t_span) to ``robustctl.nonlinear.simulate``.
+        Print progress on stderr every 10 % of t_span (logger ``robustctl.nonlinear.simulate``).
 
     Returns
     -------
@@ -264,8 +265,8 @@ def simulate(
         return tau[0], rate[0]
 
     def rhs(t, x):
-        if verbose and t >= progress["next"]:
-            _log.info("t = %.3f s of %.3f s", t, t1)
+        if t >= progress["next"]:
+            log_progress(_log, f"t = {t:.3f} s of {t1:.3f} s", verbose=verbose)
             progress["next"] = t + 0.1 * (t1 - t0)
         q, qd = x[:n], x[n:2 * n]
         tau_c, rate = command(t, x)
@@ -304,8 +305,7 @@ def simulate(
     if lim is not None:
         tau = np.clip(tau, -lim, lim)
     sat = tuple(sol.t_events) if events is not None else ()
-    if verbose:
-        _log.info("done: %d evaluations in %.2f s", sol.nfev, wall)
+    log_progress(_log, f"done: {sol.nfev} evaluations in {wall:.2f} s", verbose=verbose)
     return SimulationResult(t=sol.t, q=q, qd=qd, tau=tau, q_ref=ref.q, qd_ref=ref.qd,
                             estimate=xc, actuator_state=X[:, 2 * n:2 * n + na] if na else None,
                             saturation_times=sat, nfev=int(sol.nfev), wall_time=wall)

@@ -15,9 +15,9 @@ import datetime as _dt
 import importlib
 import inspect
 import json
+import logging
 import platform
 import re
-import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -27,6 +27,7 @@ from typing import Any
 
 from .._version import __version__
 from ..errors import RobustCtlError
+from ..progress import Progress, log_progress
 from ._common import check_section_result, save_figures
 from ._folder import check_target, has_marker, staged_folder
 from .html import render_html
@@ -35,6 +36,8 @@ from .script import section_record
 from .section import SectionResult
 
 __all__ = ["REPORT_MARKER", "BuildResult", "Report", "SectionFailed", "package_versions"]
+
+_log = logging.getLogger("robustctl.report")
 
 #: Key present in every results.json written here; a folder without it is not ours to replace.
 REPORT_MARKER = "robustctl_report"
@@ -77,7 +80,7 @@ class Report:
         Heading of the rendered report.
     sections : sequence of (str, str)
         ``(section_id, "module:function")`` in display order; the function is
-        ``run(*, quick=False, verbose=True) -> SectionResult``, optionally with a third keyword
+        ``run(*, quick=False, verbose=False) -> SectionResult``, optionally with a third keyword
         ``context=None`` (see below). Modules are imported only when the report is built.
     description : str
         Markdown introduction shown before the first section.
@@ -179,9 +182,12 @@ class Report:
             raise SectionFailed(section_id, exc) from exc
 
     def build(
-        self, out: str | Path, *, quick: bool = False, force: bool = False, verbose: bool = True
+        self, out: str | Path, *, quick: bool = False, force: bool = False, verbose: bool = False
     ) -> BuildResult:
         """Run every section and write the report folder ``out`` all at once.
+
+        With ``verbose`` the build prints one line per section with its time (a bar on a
+        terminal) and the sections print their progress (logger ``robustctl.report``).
 
         Raises
         ------
@@ -197,13 +203,21 @@ class Report:
         self._check_out(out, force)
         start = time.perf_counter()
         times: dict[str, float] = {}
-        with staged_folder(out) as tmp:
+        with staged_folder(out) as tmp, Progress(
+            _log, len(self.sections), verbose=verbose, label=f"report {self.name}",
+            unit="sections"
+        ) as progress:
             context = self.new_context()  # one per build: shared by its sections only
             records, summaries = [], {}
             for index, sid in enumerate(self.section_ids, 1):
-                counter = f"[{index}/{len(self.sections)}]"
+                progress.set_postfix(f"running {sid}")
                 record, summary = self._build_section(
-                    sid, tmp, quick=quick, verbose=verbose, counter=counter, context=context
+                    sid, tmp, quick=quick, verbose=verbose, context=context
+                )
+                progress.step(
+                    f"[{index}/{len(self.sections)}] {sid}: {record['title']} done in "
+                    f"{record['wall_time_s']:.1f} s (+ {record['figures_time_s']:.1f} s writing "
+                    f"{len(record['figures'])} figures)", postfix=""
                 )
                 records.append(record)
                 summaries[sid] = summary
@@ -212,8 +226,8 @@ class Report:
             results = self._results(records, summaries, quick=quick, total=total)
             self._write_documents(tmp, results)
             self._check_out(out, force)
-        if verbose:
-            _progress(f"report {self.name!r} written to {out} in {total:.1f} s")
+        log_progress(_log, f"report {self.name!r} written to {out} in {total:.1f} s",
+                     verbose=verbose)
         return BuildResult(out=out, wall_time=total, section_times=times)
 
     def _check_out(self, out: Path, force: bool) -> None:
@@ -221,10 +235,8 @@ class Report:
         check_target(out, previous=previous, force=force, what="robustctl report")
 
     def _build_section(
-        self, sid: str, tmp: Path, *, quick: bool, verbose: bool, counter: str, context: Any
+        self, sid: str, tmp: Path, *, quick: bool, verbose: bool, context: Any
     ) -> tuple[dict[str, Any], str]:
-        if verbose:
-            _progress(f"{counter} {sid} ...")
         t0 = time.perf_counter()
         result = self.run_section(sid, quick=quick, verbose=verbose, context=context)
         elapsed = time.perf_counter() - t0
@@ -234,9 +246,6 @@ class Report:
         except Exception as exc:  # unsaveable figure or non-JSON number: still this section's fault
             raise SectionFailed(sid, exc) from exc
         record["figures_time_s"] = round(time.perf_counter() - t0 - elapsed, 3)
-        if verbose:
-            _progress(f"{counter} {sid}: {result.title} done in {elapsed:.1f} s "
-                      f"(+ {record['figures_time_s']:.1f} s writing {len(figures)} figures)")
         return record, result.summary
 
     def _results(
@@ -296,7 +305,3 @@ def package_versions(names: Sequence[str] = VERSIONED_PACKAGES) -> dict[str, str
         except metadata.PackageNotFoundError:
             versions[name] = None
     return versions
-
-
-def _progress(message: str) -> None:
-    print(f"robustctl: {message}", file=sys.stderr, flush=True)

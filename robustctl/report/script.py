@@ -61,7 +61,7 @@ def run_section_script(run: SectionRun, section_id: str, argv: Sequence[str] | N
     Parameters
     ----------
     run : callable
-        The section's ``run(*, quick=False, verbose=True) -> SectionResult``.
+        The section's ``run(*, quick=False, verbose=False) -> SectionResult``.
     section_id : str
         The section's identifier (names the default output folder ``reports/out/<id>``).
     argv : sequence of str, optional
@@ -77,7 +77,7 @@ def run_section_script(run: SectionRun, section_id: str, argv: Sequence[str] | N
     --------
     >>> import tempfile
     >>> from robustctl.report import SectionResult, Comparison
-    >>> def run(*, quick=False, verbose=True):
+    >>> def run(*, quick=False, verbose=False):
     ...     return SectionResult("Demo", "A demo.", numbers={"x": 1.0},
     ...                          comparisons=[Comparison("x", 1.0, 1.0)])
     >>> out = tempfile.mkdtemp() + "/demo"

@@ -1,6 +1,6 @@
 """What one section of a design study returns.
 
-A section is a function ``run(*, quick: bool = False, verbose: bool = True) -> SectionResult``,
+A section is a function ``run(*, quick: bool = False, verbose: bool = False) -> SectionResult``,
 optionally with a ``context=None`` keyword through which a report build shares one object among
 its sections (:class:`~robustctl.report.builder.Report`'s ``context``). It computes, makes its
 figures (matplotlib Figures, never shown) and returns every number it computed, plus the
@@ -9,10 +9,12 @@ comparisons of our numbers with a reference (e.g. the thesis's printed values).
 
 from __future__ import annotations
 
-import sys
+import logging
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
+
+from ..progress import log_progress
 
 __all__ = ["Comparison", "SectionResult", "section_logger"]
 
@@ -70,16 +72,20 @@ class SectionResult:
 
 
 def section_logger(section_id: str) -> Callable[[bool, str], None]:
-    """A progress printer for one section: ``log(verbose, msg)`` writes ``[section_id] msg``.
+    """The progress reporter of one section: ``log(verbose, msg)``.
+
+    The messages go to the logger ``robustctl.report.<section_id>``
+    (:func:`robustctl.progress.log_progress`): printed on stderr as
+    ``robustctl.report.<section_id>: msg`` when ``verbose``, a DEBUG record otherwise.
 
     Examples
     --------
     >>> log = section_logger("demo")
     >>> log(False, "silenced")
     """
+    logger = logging.getLogger(f"robustctl.report.{section_id}")
 
     def log(verbose: bool, msg: str) -> None:
-        if verbose:
-            print(f"[{section_id}] {msg}", file=sys.stderr, flush=True)
+        log_progress(logger, msg, verbose=verbose)
 
     return log

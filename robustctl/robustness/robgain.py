@@ -23,6 +23,7 @@ from .._validate import finite_real, frequencies
 from ..errors import DimensionError
 from ..frequency import system_response
 from ..mu.skewed import level_margins, perturbation_reaching
+from ..progress import log_progress
 from ._grid import default_grid, zoom
 from ._model import analysis_parts
 from ._values import element_values
@@ -93,7 +94,7 @@ def robgain(
     seed : int
         Seed of the lower-bound searches.
     verbose : bool
-        Log the result at INFO level on ``robustctl.robustness``.
+        Print the result on stderr (logger ``robustctl.robustness``).
 
     Returns
     -------
@@ -141,6 +142,5 @@ def robgain(
     normalized, physical = element_values(bs, delta, crit, model.elements)
     out = PerformanceMargin(float(level), float(lower), float(max(size, lower)), float(crit),
                             physical, normalized)
-    if verbose:
-        _log.info("robgain: %s", out)
+    log_progress(_log, f"robgain: {out}", verbose=verbose)
     return out

@@ -25,6 +25,7 @@ from .._validate import frequencies
 from ..frequency import system_response
 from ..mu.bounds import mu_bounds
 from ..mu.sweep import MuResult, mussv
+from ..progress import log_progress
 from ._grid import default_grid
 from ._model import analysis_parts
 from ._real_scan import real_scan
@@ -113,7 +114,7 @@ def robstab(
     seed : int
         Seed of the lower-bound random starts.
     verbose : bool
-        Log the result at INFO level on ``robustctl.robustness``.
+        Print the result on stderr (logger ``robustctl.robustness``).
 
     Returns
     -------
@@ -172,6 +173,5 @@ def robstab(
         normalized=normalized,
         mu=res,
     )
-    if verbose:
-        _log.info("robstab: %s", out)
+    log_progress(_log, f"robstab: {out}", verbose=verbose)
     return out

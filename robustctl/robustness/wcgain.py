@@ -17,6 +17,7 @@ import numpy as np
 from .._validate import frequencies
 from ..frequency import system_response
 from ..mu.wcgain import worst_case_gain_curve
+from ..progress import log_progress
 from ._grid import default_grid, zoom
 from ._model import analysis_parts
 from ._values import element_values
@@ -85,7 +86,7 @@ def wcgain(
     seed : int
         Seed of the lower-bound searches.
     verbose : bool
-        Log the result at INFO level on ``robustctl.robustness``.
+        Print the result on stderr (logger ``robustctl.robustness``).
 
     Returns
     -------
@@ -129,6 +130,5 @@ def wcgain(
     normalized, physical = element_values(model.blocks, delta, crit, model.elements)
     out = WorstCaseGain(float(lower), float(max(upper, lower)), float(crit), nominal, physical,
                         normalized)
-    if verbose:
-        _log.info("wcgain: %s", out)
+    log_progress(_log, f"wcgain: {out}", verbose=verbose)
     return out

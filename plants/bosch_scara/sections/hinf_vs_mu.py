@@ -234,7 +234,7 @@ def _verdict(h: dict, m: dict) -> str:
 
 
 def run(
-    *, quick: bool = False, verbose: bool = True, context: Designs | None = None
+    *, quick: bool = False, verbose: bool = False, context: Designs | None = None
 ) -> SectionResult:
     """Compare the H∞ and μ controllers of joint 1 (thesis Figs. 4.33–4.38).
 

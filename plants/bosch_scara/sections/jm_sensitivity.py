@@ -418,7 +418,7 @@ def _figures(cases: dict, objects: dict, quick: bool) -> dict[str, Figure]:
 
 
 def run(
-    *, quick: bool = False, verbose: bool = True, context: Designs | None = None
+    *, quick: bool = False, verbose: bool = False, context: Designs | None = None
 ) -> SectionResult:
     """Recompute the study's key numbers with Jm1 = 1.075e-4 beside the printed 1.075e-2.
 

@@ -337,7 +337,7 @@ def _summary(nums) -> str:
     )
 
 
-def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
+def run(*, quick: bool = False, verbose: bool = False) -> SectionResult:
     """Run the LPV study section (see the module docstring)."""
     checks = _model_checks()
     scan = _gamma_scan(verbose)

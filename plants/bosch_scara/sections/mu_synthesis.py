@@ -19,8 +19,6 @@ K steps costs 20–60 s on this grid).
 
 from __future__ import annotations
 
-import sys
-
 import control as ct
 import numpy as np
 
@@ -29,9 +27,11 @@ from robustctl.dk import DKResult
 from robustctl.lft import lft_lower
 from robustctl.mu import RobustAnalysis, mussv
 from robustctl.plotting import dk_history, family_bode, mu_plot, step_family, weight_vs_sensitivity
-from robustctl.report.section import Comparison, SectionResult
+from robustctl.report.section import Comparison, SectionResult, section_logger
 
 __all__ = ["THESIS", "run"]
+
+_log = section_logger("mu_synthesis")
 
 #: Thesis §4.6.3 printed values (iteration summary: last iterate 13, γ 1.01, peak μ 0.97)
 THESIS = {
@@ -384,7 +384,7 @@ def _dgk_text(n: dict) -> str:
 
 
 def run(
-    *, quick: bool = False, verbose: bool = True, context: Designs | None = None
+    *, quick: bool = False, verbose: bool = False, context: Designs | None = None
 ) -> SectionResult:
     """μ-synthesis of the joint-1 controller, its RS/NP/RP and its perturbed responses.
 
@@ -400,12 +400,8 @@ def run(
         numbers["dgk"]["summary"] = dgk.dk.summary()
         # |Wp(jω)| far above the bandwidth: a lower bound of σ_NP, hence of μ_RP, for any K
         numbers["dgk"]["wp_floor"] = float(abs(np.ravel(ct.tf(design.problem.Wp)(1e9j))[0]))
-    if verbose:
-        print(
-            f"[mu_synthesis] peak mu_RP {numbers['mu']['rp']['peak_upper']:.4g}, "
-            f"mu_RS {numbers['mu']['rs']['peak_upper']:.4g}, order {numbers['controller_order']}",
-            file=sys.stderr,
-        )
+    _log(verbose, f"peak mu_RP {numbers['mu']['rp']['peak_upper']:.4g}, "
+         f"mu_RS {numbers['mu']['rs']['peak_upper']:.4g}, order {numbers['controller_order']}")
     w = np.logspace(-2, 4, 200 if quick else 500)
     return SectionResult(
         title="μ-synthesis by D-K iteration (§4.6.3)",

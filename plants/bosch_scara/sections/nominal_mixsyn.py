@@ -181,7 +181,7 @@ def _summary(designs: dict[int, Design], a4: str) -> str:
 
 
 def run(
-    *, quick: bool = False, verbose: bool = True, context: Designs | None = None
+    *, quick: bool = False, verbose: bool = False, context: Designs | None = None
 ) -> SectionResult:
     """Designs 1 and 2 of thesis §4.6.1, analysed on the true joint-1 plant.
 

@@ -226,7 +226,7 @@ def _within(nums: dict, bound: float) -> str:
     return ", ".join(ok) if ok else "none"
 
 
-def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
+def run(*, quick: bool = False, verbose: bool = False) -> SectionResult:
     """Run the chapter-5 experiments (quick: 0.3 s runs, loose tolerances, no sgn run)."""
     t0 = time.perf_counter()
     # quick: 0.3 s runs and no sgn run (its step size follows the chattering)

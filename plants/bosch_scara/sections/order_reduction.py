@@ -96,7 +96,7 @@ def rp_peak(problem, K: ct.StateSpace, omega: np.ndarray) -> float:
 
 
 def scan_orders(
-    problem, K: ct.StateSpace, omega: np.ndarray, rp_full: float, *, verbose: bool = True
+    problem, K: ct.StateSpace, omega: np.ndarray, rp_full: float, *, verbose: bool = False
 ) -> list[Candidate]:
     """Hankel-norm approximations of increasing order until one passes the RP criterion.
 
@@ -238,7 +238,7 @@ def analyse(problem, K: ct.StateSpace, omega: np.ndarray):
 
 
 def run(
-    *, quick: bool = False, verbose: bool = True, context: Designs | None = None
+    *, quick: bool = False, verbose: bool = False, context: Designs | None = None
 ) -> SectionResult:
     """Reduce the joint-1 μ controller and re-analyse the closed loop (thesis §4.6.5).
 

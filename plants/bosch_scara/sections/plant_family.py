@@ -238,7 +238,7 @@ def _summary(points: int, numbers: dict) -> str:
     )
 
 
-def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
+def run(*, quick: bool = False, verbose: bool = False) -> SectionResult:
     """Perturbed open-loop family of joint 1 on a δ grid; poles, resonance and damping."""
     points = 3 if quick else 5
     G = uncertain_joint_model(1)

@@ -246,7 +246,7 @@ def _puma_manipulability(samples: int) -> dict:
             "p05": float(np.quantile(mu, 0.05)), "median": float(np.median(mu))}
 
 
-def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
+def run(*, quick: bool = False, verbose: bool = False) -> SectionResult:
     """Run the robot-core section (quick: coarse grids, a few seconds)."""
     t0 = time.perf_counter()
     k_ws, k_map, k_line = (3000, 41, 61) if quick else (30000, 121, 181)

@@ -216,7 +216,7 @@ def _analyse(design: Design, points: int, t: np.ndarray) -> tuple[dict, list[dic
 
 
 def run(
-    *, quick: bool = False, verbose: bool = True, context: Designs | None = None
+    *, quick: bool = False, verbose: bool = False, context: Designs | None = None
 ) -> SectionResult:
     """The §4.6.2 H∞ designs, their closed-loop norms, and the perturbed closed-loop families.
 

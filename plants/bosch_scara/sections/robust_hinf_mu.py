@@ -187,7 +187,7 @@ def _figures(ra, curve) -> dict:
 
 
 def run(
-    *, quick: bool = False, verbose: bool = True, context: Designs | None = None
+    *, quick: bool = False, verbose: bool = False, context: Designs | None = None
 ) -> SectionResult:
     """RS/NP/RP μ-analysis of the robust H∞ design, worst case and performance degradation.
 

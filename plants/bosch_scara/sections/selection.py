@@ -264,7 +264,7 @@ def _tracking_figure(name: str, runs: dict) -> Figure:
     return fig
 
 
-def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
+def run(*, quick: bool = False, verbose: bool = False) -> SectionResult:
     """Run the selection section (quick: fewer D-H values and path samples)."""
     t0 = time.perf_counter()
     scales = (2.0,) if quick else (1.0, 1.5, 2.0)
