@@ -21,10 +21,13 @@ from __future__ import annotations
 
 import logging
 import math
+import numbers
 import shutil
 import sys
 import time
 from typing import Any, TextIO
+
+from .errors import InvalidOptionError
 
 __all__ = ["Progress", "log_progress"]
 
@@ -45,6 +48,8 @@ def _on_terminal(stream: TextIO) -> bool:
 def _print(line: str) -> None:
     """Write ``line`` on stderr, above the bar being drawn there (if any)."""
     stream = sys.stderr
+    if stream is None:  # no console at all (pythonw)
+        return
     bar = _BARS[-1] if _BARS and _BARS[-1].stream is stream else None
     stream.write((_CLEAR if bar else "") + line + "\n")
     if bar:
@@ -74,11 +79,12 @@ def log_progress(logger: logging.Logger, message: str, *, verbose: bool) -> None
     >>> log_progress(logging.getLogger("robustctl.demo"), "not shown", verbose=False)
     """
     if not verbose:
-        logger.debug("%s", message)
+        logger.debug("%s", message, stacklevel=2)  # the record names our caller's line
         return
     # handled directly, past the logger's level: verbose=True is an explicit request, and the
     # record still reaches the application's handlers at INFO
-    record = logger.makeRecord(logger.name, logging.INFO, __name__, 0, "%s", (message,), None)
+    path, line, func, _ = logger.findCaller(stacklevel=2)
+    record = logger.makeRecord(logger.name, logging.INFO, path, line, "%s", (message,), None, func)
     logger.handle(record)
     _print(f"{logger.name}: {message}")
 
@@ -105,6 +111,11 @@ class Progress:
     unit : str
         What a step is, shown after the count (e.g. ``"tasks"``).
 
+    Raises
+    ------
+    InvalidOptionError
+        ``total`` is not a non-negative integer.
+
     Examples
     --------
     >>> import logging
@@ -118,7 +129,12 @@ class Progress:
     def __init__(
         self, logger: logging.Logger, total: int, *, verbose: bool, label: str, unit: str = ""
     ) -> None:
-        self.logger, self.total, self.verbose = logger, max(int(total), 0), bool(verbose)
+        if isinstance(total, bool) or not isinstance(total, numbers.Integral) or total < 0:
+            raise InvalidOptionError(
+                f"Progress: total must be a non-negative integer (the number of steps), got "
+                f"{total!r}; pass len() of what the loop runs over"
+            )
+        self.logger, self.total, self.verbose = logger, int(total), bool(verbose)
         self.label, self.unit = label, unit
         self.done, self.postfix = 0, ""
         self.stream: TextIO | None = None  # where the bar is drawn, while it is

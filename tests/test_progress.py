@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from robustctl.dk import musyn
+from robustctl.errors import InvalidOptionError
 from robustctl.lpv import PolytopicSystem, lpv_hinfsyn
 from robustctl.mu import mussv
 from robustctl.progress import Progress, log_progress
@@ -130,6 +131,22 @@ def test_records_at_debug_when_quiet_and_info_when_verbose(caplog, monkeypatch):
         (logging.INFO, "robustctl.test", "loud one")
     ]
     assert pipe.getvalue() == "robustctl.test: loud one\n"
+
+
+@pytest.mark.parametrize("total", [-1, 2.5, True, "3"])
+def test_bad_total_is_named(total):
+    with pytest.raises(InvalidOptionError, match=r"total must be a non-negative integer.*got"):
+        Progress(LOG, total, verbose=False, label="x")
+
+
+def test_records_name_the_calling_line(caplog, monkeypatch):
+    _stderr(monkeypatch, _Pipe)
+    caplog.set_level(logging.DEBUG, logger="robustctl.test")
+    log_progress(LOG, "quiet", verbose=False)
+    log_progress(LOG, "loud", verbose=True)
+    assert [(r.filename, r.funcName) for r in caplog.records] == [
+        ("test_progress.py", "test_records_name_the_calling_line")
+    ] * 2
 
 
 # --- the library's long computations follow the rule, on tiny problems ---
