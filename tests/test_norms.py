@@ -50,8 +50,6 @@ def test_imaginary_axis_pole_gives_inf():
 
 
 def test_bad_input():
-    with pytest.raises(DimensionError, match="continuous-time"):
-        hinf_norm(ct.ss(0.5, 1.0, 1.0, 0.0, dt=0.1))
     with pytest.raises(DimensionError, match="non-finite"):
         hinf_norm(ct.ss(-1.0, np.nan, 1.0, 0.0))
     with pytest.raises(DimensionError, match="StateSpace"):

@@ -344,10 +344,10 @@ def test_bad_input(method):
     Gu = G + ct.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]]) + ct.ss([[1.0]], [[1.0]], [[1.0]], [[0.0]])
     with pytest.raises(DimensionError, match=r"order = 1 is below the 2 unstable"):
         method(Gu, 1)
-    with pytest.raises(DimensionError, match="only continuous-time"):
-        method(ct.c2d(G, 0.1), 2)
-    with pytest.raises(DimensionError, match="only continuous-time"):
-        method(ct.tf([1.0], [1.0, 0.5], 0.1), 0)
+    with pytest.raises(DimensionError, match=r"discrete-time system offset must be in \[0, 1\)"):
+        method(ct.c2d(G, 0.1), 2, offset=1.0)
+    with pytest.raises(DimensionError, match=r"alpha is a radius in \[0, 1\]"):
+        method(ct.tf([1.0], [1.0, 0.5], 0.1), 0, alpha=-0.5)
     A = np.array(G.A)
     A[0, 0] = np.nan
     with pytest.raises(DimensionError, match=r"sys.A has non-finite"):
@@ -358,8 +358,8 @@ def test_bad_input(method):
         method(G, 2, offset=-1.0)
     with pytest.raises(DimensionError, match=r"tol must be None or in \[0, 1\)"):
         method(G, 2, tol=1.5)
-    with pytest.raises(DimensionError, match="only continuous-time"):
-        hankel_singular_values(ct.c2d(G, 0.1))
+    with pytest.raises(DimensionError, match=r"alpha is a radius in \[0, 1\]"):
+        hankel_singular_values(ct.c2d(G, 0.1), alpha=1.5)
 
 
 def test_result_is_frozen():

@@ -84,23 +84,20 @@ class Realization:
     def n(self) -> int:
         return self.A.shape[0]
 
-    def to_ss(self) -> ct.StateSpace:
-        return ct.ss(self.A, self.B, self.C, self.D)
+    def to_ss(self, dt=0) -> ct.StateSpace:
+        return ct.ss(self.A, self.B, self.C, self.D, dt)
 
 
-def as_continuous(sys, func: str) -> Realization:
-    """Validate ``sys`` (continuous-time, finite data) and return its state-space matrices."""
+def as_system(sys, func: str) -> tuple[Realization, object]:
+    """Validate ``sys`` (finite data) and return its state-space matrices and its ``dt``
+    (``0`` continuous; a sampling time, or ``True``, discrete)."""
     if isinstance(sys, ct.TransferFunction):
-        if not ct.isctime(sys, strict=False):
-            raise DimensionError(_discrete_message(func, sys.dt))
         sys = ct.tf2ss(sys)
     if not isinstance(sys, ct.StateSpace):
         raise DimensionError(
             f"{func}: sys must be a control.StateSpace or control.TransferFunction, "
             f"got {type(sys).__name__}; build one with control.ss(A, B, C, D)"
         )
-    if not ct.isctime(sys, strict=False):
-        raise DimensionError(_discrete_message(func, sys.dt))
     mats = {k: np.array(getattr(sys, k), dtype=float) for k in "ABCD"}
     for name, x in mats.items():
         if not np.all(np.isfinite(x)):
@@ -108,14 +105,14 @@ def as_continuous(sys, func: str) -> Realization:
                 f"{func}: sys.{name} has non-finite entries (nan or inf); "
                 "check how the model was built"
             )
-    return Realization(**mats)
+    return Realization(**mats), (sys.dt if sys.dt else 0)
 
 
-def _discrete_message(func: str, dt) -> str:
-    return (
-        f"{func}: only continuous-time systems are supported, got sys.dt = {dt!r}; reduce the "
-        "continuous-time model, or map the discrete one to continuous time (Tustin) first"
-    )
+def sampling_time(dt) -> float:
+    """``T`` of a discrete ``dt`` (``True``: 1), ``0.0`` in continuous time."""
+    if not dt:
+        return 0.0
+    return 1.0 if dt is True else float(dt)
 
 
 def check_order(order, *, n: int, n_unstable: int, func: str) -> int:

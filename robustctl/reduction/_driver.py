@@ -4,6 +4,8 @@ Validate, split off the unstable or marginally stable modes, reduce the stable p
 method's kernel, put the unstable part back unchanged and measure the error on the stable parts
 (``G − G_r = G_s − G_{s,r}`` exactly, because the unstable parts are identical matrices; measuring
 on the stable parts avoids cancelling unstable or imaginary-axis modes inside the norm routine).
+A discrete-time system goes the same way with the unit circle as the stability boundary; its
+kernels get the sampling time ``T > 0`` (``0`` in continuous time).
 """
 
 from __future__ import annotations
@@ -17,7 +19,15 @@ import numpy as np
 from .._threads import single_blas_thread
 from ..errors import DimensionError
 from ..norms import linf_norm
-from ._common import Method, Realization, Reduction, as_continuous, check_order, parallel
+from ._common import (
+    Method,
+    Realization,
+    Reduction,
+    as_system,
+    check_order,
+    parallel,
+    sampling_time,
+)
 from ._split import additive_split, check_boundary, stability_test
 from .gramians import stable_hsv
 
@@ -32,12 +42,13 @@ class StableReduction:
     upper: float
 
 
-Kernel = Callable[[Realization, int, "float | None"], StableReduction]
+# (stable part, its reduced order, tol, sampling time T: 0 in continuous time)
+Kernel = Callable[[Realization, int, "float | None", float], StableReduction]
 
 
 def check_options(func: str, offset: float | None, tol: float | None,
-                  alpha: float | None = None) -> None:
-    check_boundary(func, offset, alpha)
+                  alpha: float | None = None, *, discrete: bool = False) -> None:
+    check_boundary(func, offset, alpha, discrete=discrete)
     if tol is not None and not (math.isfinite(tol) and 0 <= tol < 1):
         raise DimensionError(
             f"{func}: tol must be None or in [0, 1) (relative to the largest Hankel singular "
@@ -58,19 +69,21 @@ def reduce(
     alpha: float | None = None,
 ) -> Reduction:
     """Run ``kernel`` on the stable part of ``sys`` and assemble the :class:`Reduction`."""
-    check_options(func, offset, tol, alpha)
-    real = as_continuous(sys, func)
-    parts = additive_split(real, stability_test(offset, alpha))
+    real, dt = as_system(sys, func)
+    T = sampling_time(dt)
+    check_options(func, offset, tol, alpha, discrete=T > 0)
+    parts = additive_split(real, stability_test(offset, alpha, discrete=T > 0))
     stable, unstable = parts.first, parts.second
     order = check_order(order, n=real.n, n_unstable=unstable.n, func=func)
     with single_blas_thread():
-        out = kernel(stable, order - unstable.n, tol)
+        out = kernel(stable, order - unstable.n, tol, T)
         reduced = parallel(out.sys, unstable)
-        err_hinf, err_hankel = _measure(stable, out.sys) if measure else (math.nan, math.nan)
+        err_hinf, err_hankel = (_measure(stable, out.sys, dt) if measure
+                                else (math.nan, math.nan))
     hsv = np.concatenate([np.full(unstable.n, np.inf), out.hsv])
     hsv.flags.writeable = False  # part of a frozen result
     return Reduction(
-        reduced=reduced.to_ss(),
+        reduced=reduced.to_ss(dt),
         hsv=hsv,
         order=reduced.n,
         error_lower_bound=float(out.lower),
@@ -82,14 +95,14 @@ def reduce(
     )
 
 
-def _measure(stable: Realization, reduced: Realization) -> tuple[float, float]:
+def _measure(stable: Realization, reduced: Realization, dt) -> tuple[float, float]:
     err = parallel(stable, reduced, sign=-1.0)
     # Both parts are stable by the split's own test, so the peak gain is the H∞ norm; the full
     # G − G_r would carry the kept unstable modes uncancelled (hinf_norm: inf, linf_norm: a
     # difference of equal unstable terms), and hinf_norm's rounding band could call an
     # ill-conditioned kept-stable mode marginal.
-    hinf = linf_norm(err.to_ss()).value
-    hsv = stable_hsv(err)
+    hinf = linf_norm(err.to_ss(dt)).value
+    hsv = stable_hsv(err, discrete=bool(dt))
     return float(hinf), float(hsv[0]) if hsv.size else 0.0
 
 

@@ -23,6 +23,8 @@ __all__ = [
     "alpha_test",
     "check_boundary",
     "offset_test",
+    "radius_offset_test",
+    "radius_test",
     "stability_test",
 ]
 
@@ -58,8 +60,33 @@ def alpha_test(alpha: float) -> Callable[[float, float], bool]:
     return stable
 
 
-def check_boundary(func: str, offset: float | None, alpha: float | None) -> None:
-    """The stable/unstable boundary: a relative ``offset`` >= 0 or an absolute ``alpha`` <= 0."""
+def radius_offset_test(offset: float) -> Callable[[float, float], bool]:
+    """Discrete-time stability test with a margin: ``|p| < 1 − offset`` (unit circle poles and
+    those within ``offset`` of it count as unstable and are kept)."""
+
+    def stable(re: float, im: float) -> bool:
+        return bool(np.hypot(re, im) < 1.0 - offset)
+
+    return stable
+
+
+def radius_test(alpha: float) -> Callable[[float, float], bool]:
+    """Discrete-time absolute boundary (SLICOT AB09MD/AB09ND ``ALPHA`` with ``DICO = 'D'``):
+    ``|p| < alpha``."""
+
+    def stable(re: float, im: float) -> bool:
+        return bool(np.hypot(re, im) < alpha)
+
+    return stable
+
+
+def check_boundary(func: str, offset: float | None, alpha: float | None,
+                   *, discrete: bool = False) -> None:
+    """The stable/unstable boundary: a relative ``offset`` >= 0 or an absolute ``alpha`` <= 0;
+    discrete time: ``0 <= offset < 1`` or ``0 <= alpha <= 1`` (a radius)."""
+    if discrete:
+        _check_radius(func, offset, alpha)
+        return
     if offset is not None and alpha is not None:
         raise InvalidOptionError(
             f"{func}: give the stability boundary either as offset (relative) or as alpha "
@@ -74,9 +101,33 @@ def check_boundary(func: str, offset: float | None, alpha: float | None) -> None
         )
 
 
-def stability_test(offset: float | None, alpha: float | None) -> Callable[[float, float], bool]:
+def _check_radius(func: str, offset: float | None, alpha: float | None) -> None:
+    if offset is not None and alpha is not None:
+        raise InvalidOptionError(
+            f"{func}: give the stability boundary either as offset (relative) or as alpha "
+            f"(absolute, MATLAB/SLICOT), not both; got offset={offset!r}, alpha={alpha!r}"
+        )
+    if offset is not None and not (math.isfinite(offset) and 0 <= offset < 1):
+        raise DimensionError(
+            f"{func}: for a discrete-time system offset must be in [0, 1) (modes with "
+            f"|p| < 1 - offset are reduced); got {offset!r}"
+        )
+    if alpha is not None and not (math.isfinite(alpha) and 0 <= alpha <= 1):
+        raise DimensionError(
+            f"{func}: for a discrete-time system alpha is a radius in [0, 1] (modes with "
+            f"|p| < alpha are reduced, and they must be stable); got {alpha!r}"
+        )
+
+
+def stability_test(offset: float | None, alpha: float | None,
+                   *, discrete: bool = False) -> Callable[[float, float], bool]:
     """The split's test: the absolute ``alpha`` when given, else the relative ``offset``
-    (default 1e-8); both must have been checked (:func:`check_boundary`)."""
+    (default 1e-8); both must have been checked (:func:`check_boundary`). ``discrete``: the
+    same on the pole's radius (``|p| < alpha``, ``|p| < 1 − offset``)."""
+    if discrete:
+        if alpha is not None:
+            return radius_test(alpha)
+        return radius_offset_test(1e-8 if offset is None else offset)
     if alpha is not None:
         return alpha_test(alpha)
     return offset_test(1e-8 if offset is None else offset)

@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._backends import require
+from .._bilinear import to_continuous, to_discrete
 from ..errors import SolverError
 from ..stability import pole_stability
 from ._common import Realization, Reduction, distinct_sum, group_of
@@ -99,7 +100,9 @@ def _constant_term(F: Realization, tol: float | None) -> tuple[np.ndarray, float
     return H.D, beta
 
 
-def _hankel(stable: Realization, k: int, tol: float | None) -> StableReduction:
+def _hankel(stable: Realization, k: int, tol: float | None, T: float) -> StableReduction:
+    if T > 0:
+        return _hankel_discrete(stable, k, tol, T)
     bal = balance(stable, max_order=stable.n, tol=tol)
     hsv, n_min = bal.hsv, bal.n_minimal
     dropped = 2.0 * distinct_sum(hsv[n_min:])  # truncated non-minimal part (numerically zero)
@@ -122,6 +125,18 @@ def _hankel(stable: Realization, k: int, tol: float | None) -> StableReduction:
     return StableReduction(red, hsv, float(s[k]), float(s[k]) + beta + dropped)
 
 
+def _hankel_discrete(stable: Realization, k: int, tol: float | None,
+                     T: float) -> StableReduction:
+    """The discrete case through the bilinear map (:mod:`robustctl._bilinear`): it keeps the
+    Hankel singular values, the Hankel norm and the L-infinity norm of the error, so the
+    continuous construction's ``‖G − G_r‖_H = σ_{k+1}`` and its bounds carry over unchanged
+    (Glover 1984, §10)."""
+    cont = Realization(*to_continuous(stable.A, stable.B, stable.C, stable.D, T))
+    out = _hankel(cont, k, tol, 0.0)
+    red = Realization(*to_discrete(out.sys.A, out.sys.B, out.sys.C, out.sys.D, T))
+    return StableReduction(red, out.hsv, out.lower, out.upper)
+
+
 def hankel_norm_approx(
     sys,
     order: int,
@@ -131,29 +146,34 @@ def hankel_norm_approx(
     tol: float | None = None,
     measure: bool = True,
 ) -> Reduction:
-    """Optimal Hankel-norm approximation of a continuous-time system (Glover 1984).
+    """Optimal Hankel-norm approximation of a system (Glover 1984).
 
     The unstable and marginally stable modes (``Re p >= -offset·max(1, |p|)``, or
-    ``Re p >= alpha`` with the absolute boundary) are split off by an additive decomposition and
+    ``Re p >= alpha`` with the absolute boundary; discrete time: ``|p| >= 1 − offset`` or
+    ``|p| >= alpha``) are split off by an additive decomposition and
     kept exactly. The stable part ``G`` is replaced by the stable part
     ``G_h`` of Glover's all-pass dilation, so that ``‖G − G_h‖_H = σ_{k+1}`` (the least possible
     for order ``k``), with the constant term chosen for
     ``σ_{k+1} <= ‖G − G_r‖∞ <= σ_{k+1} + Σ σ_i(F(−s)) <= Σ_{i>k} σ_i`` (distinct values;
     ``F`` is the antistable part of the all-pass dilation, see the module notes). The middle term
-    is reported as ``error_upper_bound``.
+    is reported as ``error_upper_bound``. A discrete-time stable part is approximated through
+    the bilinear map ``s = (2/dt)(z − 1)/(z + 1)``, which keeps the Hankel singular values, the
+    Hankel norm and the peak gain on the unit circle, so the same statements hold.
 
     Parameters
     ----------
     sys : control.StateSpace or control.TransferFunction
-        Continuous-time system with finite data.
+        Continuous- or discrete-time system with finite data.
     order : int
         Order of the reduced model, unstable part included: ``n_unstable <= order < n``. When
         ``σ_k = σ_{k+1}`` the order drops to the number of values above the repeated one.
     offset : float, optional
-        Relative stability margin of the stable/unstable split (default 1e-8).
+        Relative stability margin of the stable/unstable split (default 1e-8; discrete time: in
+        ``[0, 1)``).
     alpha : float, optional
         Absolute stability boundary ``<= 0`` instead (MATLAB/SLICOT ``ALPHA``): modes with
-        ``Re p < alpha`` are reduced, the others kept. Give ``offset`` or ``alpha``, not both.
+        ``Re p < alpha`` are reduced, the others kept; discrete time: a radius in ``[0, 1]``.
+        Give ``offset`` or ``alpha``, not both.
     tol : float, optional
         Hankel singular values below ``tol·σ1`` (default ``n·eps``) mark uncontrollable or
         unobservable modes, removed first (minimal balanced realization).
@@ -167,7 +187,8 @@ def hankel_norm_approx(
     Raises
     ------
     DimensionError
-        If ``order`` is out of range, ``sys`` is discrete-time or has non-finite data.
+        If ``order`` is out of range, ``sys`` has non-finite data, or ``offset`` / ``alpha``
+        is out of range.
     SolverError
         If SLICOT fails or Hankel singular values near ``σ_{k+1}`` cannot be told apart.
 
