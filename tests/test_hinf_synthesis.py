@@ -150,12 +150,6 @@ def test_bad_channel_counts(nmeas, ncon):
         hinfsyn(P, nmeas, ncon)
 
 
-def test_discrete_plant_rejected():
-    P = ct.ss(0.5, [[1, 1]], [[1], [1]], [[0, 1], [1, 0]], dt=0.1)
-    with pytest.raises(DimensionError, match="continuous"):
-        hinfsyn(P, 1, 1)
-
-
 def test_assumption_error_is_not_silent_for_unstabilisable_integrator():
     P = ct.ss(np.diag([0.0, -1.0]), [[1.0, 0.0], [0.0, 1.0]], [[1.0, 1.0], [0.0, 1.0]],
               [[0.0, 1.0], [1.0, 0.0]])

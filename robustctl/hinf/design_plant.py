@@ -33,14 +33,15 @@ class DesignPlant:
     regularization: str
 
 
-def as_state_space(P, caller: str) -> ct.StateSpace:
-    """``P`` as a continuous-time StateSpace with finite data, or :class:`DimensionError`."""
+def as_state_space(P, caller: str, *, discrete_ok: bool = False) -> ct.StateSpace:
+    """``P`` as a StateSpace with finite data, or :class:`DimensionError`; continuous time
+    unless ``discrete_ok``."""
     if not isinstance(P, ct.StateSpace | ct.TransferFunction):
         raise DimensionError(f"{caller}: P must be a control.StateSpace, got {type(P).__name__}")
     finite_lti("P", P)  # before tf2ss: a tf with NaN coefficients hangs SLICOT TD04AD
-    if not ct.isctime(P, strict=False):
+    if not discrete_ok and not ct.isctime(P, strict=False):
         raise DimensionError(f"{caller}: P must be continuous time, got dt = {P.dt!r}; "
-                             "convert with control.d2c or design in continuous time")
+                             "convert with control.d2c (hinfsyn designs on discrete plants)")
     return ct.tf2ss(P) if isinstance(P, ct.TransferFunction) else P
 
 

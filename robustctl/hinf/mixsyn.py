@@ -62,23 +62,37 @@ def _diagonal(W: ct.StateSpace, size: int) -> ct.StateSpace:
     return ct.ss(*(np.kron(I, np.asarray(x, float)) for x in (W.A, W.B, W.C, W.D)))
 
 
-def _dynamic(name: str, W) -> ct.StateSpace:
+def _same_timebase(name: str, W: ct.StateSpace, dt) -> None:
+    """A dynamic weight must share the plant's time base (``None``: unspecified, fits any)."""
+    if W.nstates == 0 or W.dt is None or dt is None or W.dt == dt:
+        return
+    if not dt:
+        raise DimensionError(f"mixsyn: {name} is discrete time (dt = {W.dt!r}) but G is "
+                             "continuous time; give a continuous-time weight")
+    raise DimensionError(f"mixsyn: {name} has dt = {W.dt!r} but G is discrete time with "
+                         f"dt = {dt!r}; discretize the weight with the plant's sampling time, "
+                         f"e.g. control.c2d(W, {dt!r}, 'tustin')")
+
+
+def _dynamic(name: str, W, dt) -> ct.StateSpace:
     finite_lti(name, W)
-    if not ct.isctime(W, strict=False):
-        raise DimensionError(f"mixsyn: {name} must be continuous time, got dt = {W.dt!r}")
     _proper(name, W)
     W = ct.ss(W)
-    verdict = pole_stability(np.asarray(W.A, dtype=float))
+    _same_timebase(name, W, dt)
+    discrete = bool(dt)
+    verdict = pole_stability(np.asarray(W.A, dtype=float), discrete=discrete)
     if not verdict.stable:
+        where = ("on or outside the unit circle" if discrete
+                 else "on the imaginary axis or in the right half-plane")
         raise AssumptionError(
-            f"mixsyn: weight {name} is not stable ({verdict.describe()}): a pole on the "
-            "imaginary axis or in the right half-plane; no controller can stabilise a weight "
-            "outside the loop (A1 fails). Remedy: move the pole to -eps, e.g. "
+            f"mixsyn: weight {name} is not stable ({verdict.describe()}): a pole {where}; no "
+            "controller can stabilise a weight outside the loop (A1 fails). Remedy: move the "
+            "pole to -eps (z = 1 - eps in discrete time), e.g. "
             "performance_weight(M, wB, A=1e-4) instead of an integrator.", assumption="A1")
     return W
 
 
-def _weight(name: str, W, size: int, signal: str) -> ct.StateSpace | None:
+def _weight(name: str, W, size: int, signal: str, dt=0) -> ct.StateSpace | None:
     """Validated state-space weight with ``size`` inputs (``None`` when absent).
 
     A SISO weight on a ``size > 1`` signal becomes ``W·I``; ``signal`` names the plant's
@@ -87,7 +101,7 @@ def _weight(name: str, W, size: int, signal: str) -> ct.StateSpace | None:
     if W is None:
         return None
     if isinstance(W, ct.TransferFunction | ct.StateSpace):
-        W = _dynamic(name, W)
+        W = _dynamic(name, W, dt)
     elif isinstance(W, numbers.Real | np.ndarray | list | tuple) and not isinstance(W, bool):
         W = _constant(name, W, size)
     else:
@@ -121,12 +135,14 @@ def augw(G, W1=None, W2=None, W3=None) -> ct.StateSpace:
         Weights on ``S`` (``k1 x ny``), ``KS`` (``k2 x nu``) and ``T`` (``k3 x ny``). A number
         ``c`` means ``c·I``, a constant matrix (e.g. ``0.01 * np.eye(2)``) a static weight, and
         a SISO weight ``W`` on a MIMO signal the diagonal ``W·I`` (as MATLAB's ``augw``). At
-        least one must be given. Weights must be proper and stable.
+        least one must be given. Weights must be proper and stable, and dynamic ones share
+        ``G``'s time base (a discrete ``G`` needs discrete weights of its sampling time).
 
     Returns
     -------
     control.StateSpace
-        Inputs ``(w, u)``, outputs ``(z1, z2, z3, v)``; states ``(W1, W2, W3, G)``.
+        Inputs ``(w, u)``, outputs ``(z1, z2, z3, v)``; states ``(W1, W2, W3, G)``; ``G``'s
+        ``dt``.
 
     Raises
     ------
@@ -160,9 +176,9 @@ def augw(G, W1=None, W2=None, W3=None) -> ct.StateSpace:
     G = ct.ss(G)
     ny, nu = G.noutputs, G.ninputs
     Ag, Bg, Cg, Dg = (np.asarray(x, float) for x in (G.A, G.B, G.C, G.D))
-    (a1, b1, c1, d1) = _blocks(_weight("W1", W1, ny, "outputs"), ny)
-    (a2, b2, c2, d2) = _blocks(_weight("W2", W2, nu, "inputs"), nu)
-    (a3, b3, c3, d3) = _blocks(_weight("W3", W3, ny, "outputs"), ny)
+    (a1, b1, c1, d1) = _blocks(_weight("W1", W1, ny, "outputs", G.dt), ny)
+    (a2, b2, c2, d2) = _blocks(_weight("W2", W2, nu, "inputs", G.dt), nu)
+    (a3, b3, c3, d3) = _blocks(_weight("W3", W3, ny, "outputs", G.dt), ny)
     n1, n2, n3, ng = a1.shape[0], a2.shape[0], a3.shape[0], Ag.shape[0]
     k1, k2, k3 = d1.shape[0], d2.shape[0], d3.shape[0]
     Z = np.zeros
@@ -182,7 +198,7 @@ def augw(G, W1=None, W2=None, W3=None) -> ct.StateSpace:
     inputs = [f"w[{i}]" for i in range(ny)] + [f"u[{i}]" for i in range(nu)]
     outputs = ([f"z1[{i}]" for i in range(k1)] + [f"z2[{i}]" for i in range(k2)]
                + [f"z3[{i}]" for i in range(k3)] + [f"v[{i}]" for i in range(ny)])
-    return ct.ss(A, np.hstack([Bw, Bu]), C, D, inputs=inputs, outputs=outputs)
+    return ct.ss(A, np.hstack([Bw, Bu]), C, D, G.dt, inputs=inputs, outputs=outputs)
 
 
 def mixsyn(G, W1=None, W2=None, W3=None, *, gamma_range: tuple[float, float] | None = None,

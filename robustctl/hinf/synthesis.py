@@ -69,19 +69,23 @@ class HinfResult:
         The generalized plant the controller was designed on (``regularization`` says if it
         differs from the one passed in).
     assumptions : HinfAssumptions
-        A1–A4 as computed for ``P``.
+        A1–A4 as computed for ``P`` (discrete time: for its Tustin image, where the
+        imaginary axis stands for the unit circle).
     iterations : int
         Number of fixed-γ syntheses run.
     verified_norm : float
-        ``‖F_l(P, K)‖∞`` computed independently (SLICOT AB13DD); ``<= gamma``.
+        ``‖F_l(P, K)‖∞`` computed independently (SLICOT AB13DD); ``<= gamma``. Discrete time:
+        on the unit circle, for the discrete closed loop.
     peak_frequency : float
-        Frequency [rad/s] of that peak.
+        Frequency [rad/s] of that peak (discrete time: in ``[0, π/dt]``).
     stable : bool
-        Closed loop internally stable: every pole in the open left half-plane beyond its
-        rounding band (:func:`robustctl.stability.stability`); a controller is only accepted
-        with such a loop.
+        Closed loop internally stable: every pole in the open left half-plane (inside the unit
+        circle) beyond its rounding band (:func:`robustctl.stability.stability`); a controller
+        is only accepted with such a loop.
     max_pole_real : float
-        Largest real part of the closed-loop poles.
+        Largest real part of the closed-loop poles; discrete time: the spectral radius minus
+        one (the distance past the unit circle), so ``stable`` means ``max_pole_real < 0``
+        either way.
     gamma_lower : float
         Largest γ found infeasible: the Riccati test fails there and SLICOT's central controller
         there does not achieve it (or the Parrott bound, or, when the optimum is 0 to working
@@ -388,8 +392,10 @@ def hinfsyn(P, nmeas: int | None = None, ncon: int | None = None, *,
     Parameters
     ----------
     P : GeneralizedPlant or control.StateSpace
-        Continuous-time generalized plant (a :class:`~robustctl.plant.GeneralizedPlant`
-        brings its channel counts; its uncertainty channels count as performance channels).
+        Continuous- or discrete-time generalized plant (a
+        :class:`~robustctl.plant.GeneralizedPlant` brings its channel counts; its uncertainty
+        channels count as performance channels). A discrete plant is designed on its Tustin
+        image and verified in discrete time (:mod:`robustctl.hinf.discrete`).
     nmeas, ncon : int, optional
         Number of measurements (the last outputs) and controls (the last inputs); needed for a
         bare StateSpace, implied by a GeneralizedPlant.
@@ -431,13 +437,26 @@ def hinfsyn(P, nmeas: int | None = None, ncon: int | None = None, *,
     >>> res = hinfsyn(P, 1, 1)
     >>> res.stable, res.verified_norm < 1e-12, round(float(res.K.A[0, 0]), 6)
     (True, True, -3.0)
+
+    A discrete plant (sampling time 0.1 s) gets a discrete controller:
+
+    >>> Pd = ct.ss(0.5, [[1, 1]], [[1], [1]], [[0, 1], [1, 0]], dt=0.1)
+    >>> rd = hinfsyn(Pd, 1, 1)
+    >>> rd.K.dt, rd.stable, rd.verified_norm <= rd.gamma * (1 + 1e-6)
+    (0.1, True, True)
     """
     if isinstance(P, GeneralizedPlant):
         gp = as_generalized_plant(P, nmeas, ncon, caller="hinfsyn")
         P, nmeas, ncon = gp.P, gp.nmeas, gp.ncon
-    P = as_state_space(P, "hinfsyn")
+    P = as_state_space(P, "hinfsyn", discrete_ok=True)
     check_counts(P, nmeas, ncon, "hinfsyn")
     gamma_range = _check_options(gamma_range, rtol, regularize)
+    if P.dt:
+        from .discrete import discrete_hinfsyn
+
+        T = 1.0 if P.dt is True else float(P.dt)
+        return discrete_hinfsyn(P, nmeas, ncon, T, gamma_range=gamma_range, rtol=float(rtol),
+                                regularize=regularize, verbose=verbose)
     slycot = require("slycot", "H-infinity synthesis (SLICOT SB10AD)")
     with single_blas_thread():
         design = design_plant(P, nmeas, ncon, regularize=regularize, verbose=verbose,
