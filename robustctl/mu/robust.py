@@ -244,7 +244,9 @@ def robust_analysis(
         The performance block Δp: ``rows = dim w``, ``cols = dim z``. Needed with a StateSpace.
     omega : array_like, optional
         Frequency grid [rad/s]: a non-empty 1-D array of finite values ``>= 0`` (default: 200
-        log-spaced points around N's poles).
+        log-spaced points around N's poles). A discrete-time ``N`` is evaluated on the unit
+        circle: frequencies in ``[0, π/dt]``, default grid ending at ``π/dt`` (see
+        :func:`mussv`), and stability means poles inside the unit circle.
     uncertain : UncertainSystem, optional
         Where the blocks come from: its elements turn the worst case into physical values.
     refine, seed, verbose :

@@ -115,11 +115,13 @@ def _data(sys_or_frd, omega):
     if isinstance(sys_or_frd, control.LTI):
         finite_lti("sys_or_frd", sys_or_frd)  # before control.ss (TD04AD hangs on NaN data)
         ss = control.ss(sys_or_frd)
-        w = (
-            log_grid(np.abs(np.linalg.eigvals(ss.A)), margin=1, points=200, whole_decades=True)
-            if omega is None
-            else np.asarray(omega, dtype=float)
-        )
+        if ss.dt:
+            w = _discrete_grid(ss) if omega is None else _below_nyquist(omega, ss.dt)
+        elif omega is None:
+            w = log_grid(np.abs(np.linalg.eigvals(ss.A)), margin=1, points=200,
+                         whole_decades=True)
+        else:
+            w = np.asarray(omega, dtype=float)
         return w, system_response(ss, w), (lambda x: system_response(ss, x))
     arr = np.asarray(sys_or_frd)
     if arr.ndim != 3 or omega is None:
@@ -134,6 +136,43 @@ def _data(sys_or_frd, omega):
             f"the response stack has {arr.shape[0]} matrices for {w.size} frequencies"
         )
     return w, arr, None
+
+
+def _nyquist(dt) -> float:
+    return np.pi / (1.0 if dt is True else float(dt))
+
+
+def _discrete_grid(ss) -> np.ndarray:
+    """200 log-spaced frequencies up to the Nyquist frequency ``π/dt`` (the last point).
+
+    The lower end is a decade below the smallest pole frequency ``|ln z| / dt`` (the continuous
+    frequency a pole ``z`` stands for; poles at ``z = 0`` have none), and at least two decades
+    below ``π/dt``: on ``(0, π/dt]`` the whole unit circle is covered, as the response at
+    ``e^{−jθ}`` is the conjugate of that at ``e^{jθ}``.
+    """
+    T = 1.0 if ss.dt is True else float(ss.dt)
+    z = np.linalg.eigvals(np.asarray(ss.A, dtype=float)) if ss.nstates else np.zeros(0)
+    z = z[np.abs(z) > 0]
+    mags = np.abs(np.log(z.astype(complex))) / T
+    mags = mags[mags > 0]
+    top = np.log10(_nyquist(ss.dt))
+    low = (np.floor(np.log10(mags.min())) - 1.0) if mags.size else top - 3.0
+    return np.logspace(min(low, top - 2.0), top, 200)
+
+
+def _below_nyquist(omega: np.ndarray, dt) -> np.ndarray:
+    """A discrete system's grid must stay on ``[0, π/dt]``: beyond it the response aliases."""
+    w = np.asarray(omega, dtype=float)
+    nyq = _nyquist(dt)
+    over = np.flatnonzero(w > nyq * (1.0 + 1e-12))
+    if over.size:
+        k = int(over[0])
+        raise DimensionError(
+            f"omega[{k}] = {w[k]!r} is above the Nyquist frequency π/dt = {nyq:.6g} rad/s of "
+            f"the discrete-time system (dt = {dt!r}): the response there repeats that at a "
+            "lower frequency; give frequencies in [0, π/dt] (or None for the default grid)"
+        )
+    return w
 
 
 def _warm_upper(layout, M, stride):
@@ -216,7 +255,9 @@ def mussv(
     blocks : BlockStructure or list of block tuples
     omega : array_like, optional
         Frequencies [rad/s]: a non-empty 1-D array of finite values ``>= 0``. Default: the FRD's
-        grid, or 200 log-spaced points around the poles.
+        grid, or 200 log-spaced points around the poles. A discrete-time system is evaluated
+        on the unit circle, ``z = e^{jω dt}``: its frequencies must lie in ``[0, π/dt]``, and
+        its default grid ends at ``π/dt`` (the peak refinement stays inside it).
     refine : bool
         Refine the peak between grid points (systems only) and run the local ascent there.
     restarts, seed : int
@@ -234,7 +275,8 @@ def mussv(
     ------
     DimensionError
         The response does not match ``blocks``, has NaN/inf entries (a system: coefficients),
-        or ``omega`` is empty, not 1-D, or has a negative, NaN or infinite frequency.
+        or ``omega`` is empty, not 1-D, or has a negative, NaN or infinite frequency (or, for
+        a discrete-time system, one above ``π/dt``).
 
     Examples
     --------
@@ -243,6 +285,10 @@ def mussv(
     >>> r = mussv(G, [("complex", 1)], [0.0, 1.0, 10.0])
     >>> round(r.peak_upper, 3), round(r.peak_lower, 3)
     (2.0, 2.0)
+    >>> Gd = control.ss([[-0.5]], [[1.0]], [[1.0]], [[0.0]], 0.1)  # 1/(z + 0.5): 2 at z = −1
+    >>> rd = mussv(Gd, [("complex", 1)])
+    >>> round(rd.peak_upper, 6), round(rd.omega_peak, 6)  # at ω = π/dt
+    (2.0, 31.415927)
     """
     bs = as_structure(blocks)
     w, M, evaluate = _data(sys_or_frd, omega)
