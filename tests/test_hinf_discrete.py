@@ -86,3 +86,21 @@ def test_fixed_gamma_and_unit_circle_assumptions():
     assert info.value.assumption == "A1"
     with pytest.raises(DimensionError, match="c2d"):
         augw(G, makeweight(100.0, (1.0, 1.0), 0.5), 0.1)  # a continuous weight on a discrete G
+
+
+def test_singular_discrete_problem_and_regularize():
+    # S-only weighting: D12 = 0, a zero of P12 at z = ∞ (A2 of SB10DD fails)
+    G = ct.c2d(ct.ss(ct.tf([4.0], [1.0, 0.4, 4.0])), T)
+    P0 = augw(G, ct.c2d(ct.ss(makeweight(100.0, (1.0, 1.0), 0.5)), T), None)
+    with pytest.raises(AssumptionError, match="D12") as info:
+        hinfsyn(P0, 1, 1)
+    assert info.value.assumption == "A2"
+    res = hinfsyn(P0, 1, 1, regularize=1e-2)
+    assert "0.01·u" in res.regularization and res.P.noutputs == P0.noutputs + 1
+    assert res.stable and res.verified_norm <= res.gamma * (1 + 1e-6)
+    # the z = 1 mode no control reaches: designed on the image's P_c(s + eps), so the
+    # design plant's pole moves inside the circle
+    P1 = ct.ss(np.diag([1.0]), [[1.0, 0.0]], [[1.0], [0.0]], [[0.0, 1.0], [1.0, 0.0]], T)
+    r1 = hinfsyn(P1, 1, 1, regularize=1e-3)
+    assert r1.regularization.startswith("on the Tustin image")
+    assert np.abs(np.linalg.eigvals(r1.P.A)).max() < 1 and r1.stable

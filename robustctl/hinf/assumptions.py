@@ -29,7 +29,7 @@ from .._balance import balance_matrices
 from ..errors import AssumptionError
 from ..plant import Partition
 
-__all__ = ["HinfAssumptions", "check_assumptions", "raise_for"]
+__all__ = ["HinfAssumptions", "check_assumptions", "matrix_rank", "raise_for"]
 
 _RANK_TOL = float(np.sqrt(np.finfo(float).eps))  # SLICOT SB10AD's tolerance for D12, D21
 _AXIS_TOL = 1e-9  # |Re λ| <= _AXIS_TOL * max(1, ||A||) counts as "on the imaginary axis"
@@ -123,11 +123,13 @@ def _pbh_fail(A: np.ndarray, B: np.ndarray, *, dual: bool) -> tuple[complex, ...
     return tuple(bad)
 
 
-def _rank(D: np.ndarray) -> int:
+def matrix_rank(D: np.ndarray) -> int:
+    """Numerical rank of ``D`` at SLICOT SB10AD's relative tolerance ``sqrt(eps)`` (A2)."""
     if D.size == 0:
         return 0
     s = np.linalg.svd(D, compute_uv=False)
     return int(np.sum(s > _RANK_TOL * max(1.0, s[0])))
+
 
 
 def _axis_zeros(A, B, C, D, *, tall: bool) -> tuple[complex, ...]:
@@ -182,7 +184,7 @@ def check_assumptions(part: Partition) -> HinfAssumptions:
     A, B, C = balance_matrices(part.A, np.hstack([part.B1, part.B2]),
                                np.vstack([part.C1, part.C2]))
     part = replace(part, A=A, B1=B[:, :m1], B2=B[:, m1:], C1=C[:p1], C2=C[p1:])
-    r12, r21 = _rank(part.D12), _rank(part.D21)
+    r12, r21 = matrix_rank(part.D12), matrix_rank(part.D21)
     # the compressed pencils need A2; without it the zero test is meaningless, so report none
     z12 = _axis_zeros(part.A, part.B2, part.C1, part.D12, tall=True) if r12 == ncon else ()
     z21 = _axis_zeros(part.A, part.B1, part.C2, part.D21, tall=False) if r21 == nmeas else ()

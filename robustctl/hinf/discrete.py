@@ -18,9 +18,13 @@ Assumptions, in discrete terms (what the continuous A1–A4 of ``P_c`` say about
 modes on or outside the unit circle stabilisable from ``u`` and detectable from ``y``; A3 / A4 no
 invariant zero of ``P12`` / ``P21`` on the unit circle. The point ``z = −1`` goes to ``s = ∞``,
 where a zero shows as a rank-deficient ``D12`` / ``D21`` of ``P_c``: such a failure is reported as
-a unit-circle zero at ``z = −1``. Unlike SLICOT SB10DD, ``D12`` / ``D21`` of ``P`` need not have
-full rank (their rank deficiency is a zero of ``P12`` / ``P21`` at ``z = ∞``, which is no
-obstacle).
+a unit-circle zero at ``z = −1``. A2 is required of ``P`` itself, as SLICOT SB10DD does:
+``D12`` full column rank, ``D21`` full row rank. (A rank drop there is a zero of ``P12`` /
+``P21`` at ``z = ∞``, a right half-plane zero ``s = 2/dt`` of the image; the continuous problem
+is then regular in theory, but its central controllers come out too ill-conditioned to verify,
+as measured on an S-only mixed-sensitivity plant.) ``regularize=eps`` adds the ``eps·u`` error
+and ``eps·n`` noise channels to ``P`` for A2, and moves the image's poles and zeros for A1, A3,
+A4 (``P_c(s + eps)``).
 """
 
 from __future__ import annotations
@@ -36,7 +40,7 @@ from ..lft import lft_lower
 from ..norms import hinf_norm
 from ..plant import partition
 from ..stability import pole_stability
-from .assumptions import HinfAssumptions, check_assumptions
+from .assumptions import HinfAssumptions, check_assumptions, matrix_rank
 
 __all__ = ["discrete_hinfsyn", "tustin_image"]
 
@@ -98,11 +102,50 @@ def _check(P_c: ct.StateSpace, nmeas: int, ncon: int, T: float) -> None:
         raise AssumptionError(_message(a, name, 2.0 / T, part.channels), assumption=label)
 
 
+def _a2(P: ct.StateSpace, nmeas: int, ncon: int, regularize: float | None
+        ) -> tuple[ct.StateSpace, str]:
+    """A2 of the discrete plant, or the ``eps``-channels that restore it (and a note)."""
+    part = partition(P, nmeas, ncon)
+    r12, r21 = matrix_rank(part.D12), matrix_rank(part.D21)
+    if r12 == ncon and r21 == nmeas:
+        return P, ""
+    if regularize is None:
+        if r12 < ncon:
+            raise AssumptionError(
+                f"A2 fails: D12 (from the controls {part.channels('u')} to the errors "
+                f"{part.channels('z')}) has rank {r12} < ncon = {ncon}: the controls are not "
+                "penalised directly (a singular discrete problem). Remedy: add a small "
+                "constant control weight (W2 = 1e-3 in mixsyn), or pass regularize=eps.",
+                assumption="A2")
+        raise AssumptionError(
+            f"A2 fails: D21 (from the disturbances {part.channels('w')} to the measurements "
+            f"{part.channels('y')}) has rank {r21} < nmeas = {nmeas}: the measurements are "
+            "noise free (a singular discrete problem). Remedy: add a small measurement-noise "
+            "input (y += eps*n), or pass regularize=eps.", assumption="A2")
+    eps = float(regularize)
+    A, B, C, D = (np.array(x, dtype=float) for x in (P.A, P.B, P.C, P.D))
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    notes = []
+    if r12 < ncon:  # extra error eps·u, placed before the measurements
+        C = np.vstack([C[: p - nmeas], np.zeros((ncon, n)), C[p - nmeas:]])
+        D = np.vstack([D[: p - nmeas], np.hstack([np.zeros((ncon, m - ncon)),
+                                                  eps * np.eye(ncon)]), D[p - nmeas:]])
+        notes.append(f"added the error channel {eps:g}·u (D12 was rank deficient)")
+        p += ncon
+    if r21 < nmeas:  # extra disturbance entering the measurements as eps·n
+        B = np.hstack([B[:, : m - ncon], np.zeros((n, nmeas)), B[:, m - ncon:]])
+        D = np.hstack([D[:, : m - ncon], np.vstack([np.zeros((p - nmeas, nmeas)),
+                                                    eps * np.eye(nmeas)]), D[:, m - ncon:]])
+        notes.append(f"added the measurement noise {eps:g}·n (D21 was rank deficient)")
+    return ct.ss(A, B, C, D, P.dt), "; ".join(notes)
+
+
 def discrete_hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, T: float, *, gamma_range,
                      rtol: float, regularize: float | None, verbose: bool):
     """:func:`~robustctl.hinf.synthesis.hinfsyn` for a discrete ``P`` (sampling time ``T``)."""
     from .synthesis import HinfResult, hinfsyn
 
+    P, a2_note = _a2(P, nmeas, ncon, regularize)
     P_c = tustin_image(P, T)
     if regularize is None:
         _check(P_c, nmeas, ncon, T)
@@ -125,7 +168,10 @@ def discrete_hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, T: float, *, gamma
             f", ‖F_l(P, K)‖∞ = {norm.value:.8g} against gamma = {cont.gamma:.8g}) although its "
             "Tustin image does: the map lost accuracy; rescale the plant's channels or change "
             "the sampling time")
-    note = f"on the Tustin image: {cont.regularization}" if cont.regularization else ""
+    notes = [a2_note] if a2_note else []
+    if cont.regularization:
+        notes.append(f"on the Tustin image: {cont.regularization}")
+    note = "; ".join(notes)
     return HinfResult(K=K, CL=cl, gamma=cont.gamma, P=design, assumptions=cont.assumptions,
                       iterations=cont.iterations, verified_norm=norm.value,
                       peak_frequency=norm.omega, stable=True,
