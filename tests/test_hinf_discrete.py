@@ -104,3 +104,21 @@ def test_singular_discrete_problem_and_regularize():
     r1 = hinfsyn(P1, 1, 1, regularize=1e-3)
     assert r1.regularization.startswith("on the Tustin image")
     assert np.abs(np.linalg.eigvals(r1.P.A)).max() < 1 and r1.stable
+
+
+def test_ill_conditioned_image_raises_no_raw_warning():
+    # the continuous image of the S-only plant above has Hamiltonian entries spread so widely
+    # that LAPACK's balancing returned non-finite scalings (and scipy warned while casting);
+    # with filterwarnings = error a leaked warning fails this test. The outcome is either a
+    # verified controller or a typed SolverError.
+    from robustctl.errors import SolverError
+    from robustctl.hinf.discrete import tustin_image
+
+    G = ct.c2d(ct.ss(ct.tf([4.0], [1.0, 0.4, 4.0])), T)
+    P0 = augw(G, ct.c2d(ct.ss(makeweight(100.0, (1.0, 1.0), 0.5)), T), None)
+    try:
+        res = hinfsyn(tustin_image(P0, T), 1, 1)
+    except SolverError as exc:
+        assert "badly conditioned" in str(exc)
+    else:
+        assert res.stable and res.verified_norm <= res.gamma * (1 + 1e-6)

@@ -123,7 +123,13 @@ def _symplectic_balance(H: np.ndarray) -> np.ndarray:
     n = H.shape[0] // 2
     M = np.abs(H)
     np.fill_diagonal(M, 0.0)
-    _, (sca, _) = sla.matrix_balance(M, permute=False, separate=True)
+    # GEBAL can return non-finite scalings (and scipy warn while casting its permutation) on
+    # entries spread over ~20 decades, as on the Tustin image of an S-only discrete plant: the
+    # Hamiltonian is then used unbalanced (any d gives the same eigenvalues)
+    with np.errstate(invalid="ignore", over="ignore"):
+        _, (sca, _) = sla.matrix_balance(M, permute=False, separate=True)
+    if not np.all(np.isfinite(sca) & (sca > 0)):
+        return np.ones(n)
     log = np.log2(sca)
     return 2.0 ** np.round((log[:n] - log[n:]) / 2.0)
 
