@@ -168,6 +168,9 @@ def hankel_singular_values(
     array([24.42686,  0.57314])
     >>> hankel_singular_values(ct.tf([1.0], [1.0, 0.0]))  # an integrator is kept, not balanced
     array([inf])
+    >>> # 1/(z - a): Gramians P = Q = 1/(1 - a²), so σ = 1/(1 - a²) = 4/3 for a = 0.5
+    >>> hankel_singular_values(ct.ss(0.5, 1.0, 1.0, 0.0, 0.1)).round(6)
+    array([1.333333])
     """
     real, dt = as_system(sys, "hankel_singular_values")
     discrete = bool(dt)
