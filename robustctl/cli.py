@@ -61,6 +61,10 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument(
         "--force", action="store_true", help="replace DIR if it holds a previous report"
     )
+    report.add_argument(
+        "--section", action="append", metavar="ID", dest="sections",
+        help="build only this section (repeatable or comma-separated; see `robustctl list`)",
+    )
     commands.add_parser("list", help="list the available reports")
     from ._cli_sweep import add_parser
 
@@ -113,8 +117,13 @@ def _terminate_as_interrupt() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
 
 
+def _section_names(values: Sequence[str]) -> list[str]:
+    """``--section a,b --section c`` -> ``["a", "b", "c"]`` (blanks ignored)."""
+    return [name.strip() for value in values for name in value.split(",") if name.strip()]
+
+
 def _report(args: argparse.Namespace, reports: dict[str, Callable[[], object]]) -> int:
-    from .errors import RobustCtlError
+    from .errors import InvalidOptionError, RobustCtlError
 
     if args.name not in reports:
         known = ", ".join(sorted(reports)) or "none installed"
@@ -122,6 +131,12 @@ def _report(args: argparse.Namespace, reports: dict[str, Callable[[], object]]) 
     out = args.out if args.out is not None else Path("reports") / "out" / args.name
     try:
         report = _load(args.name, reports[args.name])
+        if args.sections:
+            try:
+                report = report.subset(_section_names(args.sections))
+            except InvalidOptionError as exc:
+                print(f"robustctl: error: --{exc}", file=sys.stderr)
+                return EXIT_USAGE
         with _terminate_as_interrupt():
             report.build(out, quick=args.quick, force=args.force, verbose=True)
     except RobustCtlError as exc:

@@ -81,12 +81,14 @@ def test_mu_plot_marks_unit_line_and_peaks():
     fig = plotting.mu_plot(analysis, design="H∞")
     ax = fig.axes[0]
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert labels == ["RS H∞ upper", "RS H∞ lower", "NP H∞", "RP H∞ upper", "RP H∞ lower",
+    # the curve and the bound are named apart; the peaks are in the legend, not on the curves
+    assert labels == ["RS H∞: μ upper bound (peak 0.5 at 1 rad/s)", "RS H∞: μ lower bound",
+                      "NP H∞: σ̄ (peak 0.8911 at 0.1 rad/s)",
+                      "RP H∞: μ upper bound (peak 1.758 at 3.16 rad/s)", "RP H∞: μ lower bound",
                       "1 (limit)"]
+    assert len(ax.texts) == 0
     unit = next(ln for ln in ax.get_lines() if ln.get_label() == "1 (limit)")
     np.testing.assert_allclose(unit.get_ydata(), 1.0)
-    notes = [t.get_text() for t in ax.texts]
-    assert "1.758 at 3.16 rad/s" in notes and "0.5 at 1 rad/s" in notes
 
 
 def test_mu_plot_compares_designs_per_kind():
@@ -95,7 +97,9 @@ def test_mu_plot_compares_designs_per_kind():
                "μ": NS(rs=_mu(w, 0.5, 1), np=_mu(w, 0.8, 1), rp=_mu(w, 0.98, 3))}
     fig = plotting.mu_plot(designs, which=("rs", "rp"))
     assert len(fig.axes) == 2
-    assert fig.axes[1].get_title() == "robust performance μ_Δe(N)"
+    assert fig.axes[1].get_title() == r"robust performance $\mu_{\Delta_e}(N)$"
+    labels = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
+    assert labels[:2] == ["H∞: μ upper bound (peak 1.759 at 3.16 rad/s)", "H∞: μ lower bound"]
     one = plotting.mu_plot(designs, which=("rp",), title="RP of both designs")
     assert [ax.get_title() for ax in one.axes] == ["RP of both designs"]
     with pytest.raises(DimensionError, match="unknown kinds"):

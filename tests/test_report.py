@@ -140,7 +140,9 @@ def test_results_json_schema_and_markdown(tmp_path, fake_sections):
     md = (out / "report.md").read_text(encoding="utf-8")
     assert "## 1. Introduction <model>" in md
     assert "![μ bounds of *design* 1](figures/analysis-mu.png)" in md
-    assert "| γ | 1.25 | 0.9856 |  | +26.8 % | different plant |" in md
+    assert "| γ | 1.25 | 0.9856 |  | +26.8 % | misses | different plant |" in md
+    assert intro["comparisons"][0]["verdict"] == "misses"
+    assert intro["comparisons"][1]["verdict"] == "n.a."
     for name in intro["figures"] + results["sections"]["analysis"]["figures"]:
         assert (out / "figures" / name).stat().st_size > 500
 

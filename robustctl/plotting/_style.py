@@ -20,16 +20,20 @@ from ..errors import DimensionError
 from ..frequency import log_grid, system_response
 
 __all__ = [
+    "DB_RANGE",
     "FIGURE_KIND_PREFIX",
     "FREQ_LABEL",
     "TIME_LABEL",
     "db",
+    "db_limits",
     "default_omega",
     "figure_kind",
     "finish",
     "frequency_response",
     "named",
     "new_figure",
+    "set_db_limits",
+    "subscript",
 ]
 
 FREQ_LABEL = "Frequency ω [rad/s]"
@@ -95,6 +99,57 @@ def db(values: np.ndarray) -> np.ndarray:
     mag = np.abs(values)
     with np.errstate(divide="ignore"):
         return 20.0 * np.log10(mag)
+
+
+#: Dynamic range [dB] of a magnitude axis below its highest curve: eight decades. Below that, a
+#: response is zero for any reading of the figure, and the singular values or rolled-off gains of
+#: badly conditioned realizations sink into round-off noise (seen at 250–350 dB below the peak).
+DB_RANGE = 160.0
+
+
+def db_limits(values: Iterable[Any], *, dynamic_range: float = DB_RANGE,
+              pad: float = 0.05) -> tuple[float, float] | None:
+    """y-limits [dB] for curves in dB: their finite range, cut ``dynamic_range`` below the top.
+
+    ``pad`` adds that fraction of the span at both ends. ``None`` when no value is finite.
+
+    Examples
+    --------
+    >>> db_limits([[35.0, 0.0, -90.0], [-350.0, -280.0]], pad=0.0)
+    (-125.0, 35.0)
+    >>> db_limits([[10.0, -20.0]], pad=0.0)
+    (-20.0, 10.0)
+    """
+    finite = [np.asarray(v, dtype=float).ravel() for v in values]
+    data = np.concatenate([v[np.isfinite(v)] for v in finite] + [np.zeros(0)])
+    if data.size == 0:
+        return None
+    top = float(data.max())
+    bottom = max(float(data.min()), top - float(dynamic_range))
+    span = top - bottom if top > bottom else 1.0
+    return bottom - pad * span, top + pad * span
+
+
+def set_db_limits(ax, *, dynamic_range: float = DB_RANGE) -> None:
+    """Set the y-limits of a dB axis from its lines with :func:`db_limits` (no-op if empty)."""
+    limits = db_limits((line.get_ydata() for line in ax.get_lines()),
+                       dynamic_range=dynamic_range)
+    if limits is not None:
+        ax.set_ylim(*limits)
+
+
+_SUBSCRIPT_DIGITS = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
+
+
+def subscript(index: int | str) -> str:
+    """Unicode subscript of an index for figure text (``subscript(12)`` → ``'₁₂'``; ``i`` → ``ᵢ``).
+
+    Examples
+    --------
+    >>> "σ" + subscript(2), "σ" + subscript("i")
+    ('σ₂', 'σᵢ')
+    """
+    return str(index).translate(_SUBSCRIPT_DIGITS).replace("i", "ᵢ")
 
 
 def _is_data_pair(obj: Any) -> bool:

@@ -9,12 +9,14 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..errors import DimensionError
-from ._style import FREQ_LABEL, ROLE_COLORS, figure_kind, finish, new_figure
+from ._style import FREQ_LABEL, ROLE_COLORS, figure_kind, finish, new_figure, subscript
 
 __all__ = ["dk_history", "hsv_plot", "mu_plot"]
 
-_KIND_TITLES = {"rs": "robust stability μ_Δ(N11)", "np": "nominal performance σ̄(N22)",
-                "rp": "robust performance μ_Δe(N)"}
+# mathtext (rendered by matplotlib itself): the subscripts have no Unicode characters
+_KIND_TITLES = {"rs": r"robust stability $\mu_{\Delta}(N_{11})$",
+                "np": r"nominal performance $\bar{\sigma}(N_{22})$",
+                "rp": r"robust performance $\mu_{\Delta_e}(N)$"}
 _KIND_SHORT = {"rs": "RS", "np": "NP", "rp": "RP"}
 
 
@@ -35,24 +37,53 @@ def _curve(result: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     return w, upper, lower
 
 
+#: Legend note for the lower bound of a purely real μ problem, which is 0 at all but the critical
+#: frequencies: a real Δ makes ``det(I − MΔ)`` vanish only where the phase of M allows it.
+REAL_LOWER_NOTE = "0 off the critical ω: real Δ"
+
+
+def _purely_real(result: Any) -> bool:
+    blocks = getattr(result, "blocks", None)
+    try:
+        kinds = [block.kind for block in blocks]
+    except TypeError:  # no block structure recorded
+        return False
+    return bool(kinds) and all(kind == "real" for kind in kinds)
+
+
 def _kinds(analysis: Any, which: Sequence[str]) -> list[tuple[str, Any]]:
     if all(hasattr(analysis, k) for k in ("rs", "np", "rp")):
         return [(k, getattr(analysis, k)) for k in which]
     return [("mu", analysis)]
 
 
-def _draw_mu(ax, result: Any, *, name: str, color: str, mark_peak: bool) -> None:
+def _draw_mu(ax, result: Any, *, name: str, color: str, mark_peak: bool,
+             exact: str = "σ̄") -> None:
+    """Upper bound solid, lower bound dashed; the peak marked, its value in the legend.
+
+    The peak's value goes into the legend rather than beside the marker, where it would
+    overlap the other curves of a panel. A purely real problem's lower bound is drawn only
+    where it is positive (dashes with dots), and the legend says why it is missing elsewhere.
+    """
     w, upper, lower = _curve(result)
-    ax.semilogx(w, upper, color=color, lw=1.6, label=f"{name} upper" if lower is not None else name)
-    if lower is not None:
-        ax.semilogx(w, lower, color=color, lw=1.2, linestyle="--", label=f"{name} lower")
+    prefix = f"{name}: " if name else ""
+    label = f"{prefix}μ upper bound" if lower is not None else f"{prefix}{exact}"
     if mark_peak:
         k = int(np.nanargmax(upper))
         peak = float(getattr(result, "peak_upper", upper[k]))
         w_peak = float(getattr(result, "omega_peak", w[k]))
+        label += f" (peak {peak:.4g} at {w_peak:.3g} rad/s)"
         ax.plot([w_peak], [peak], marker="o", color=color, linestyle="none")
-        ax.annotate(f"{peak:.4g} at {w_peak:.3g} rad/s", (w_peak, peak), xytext=(6, 6),
-                    textcoords="offset points", fontsize="small", color=color)
+    ax.semilogx(w, upper, color=color, lw=1.6, label=label)
+    if lower is None:
+        return
+    lower_label = f"{prefix}μ lower bound"
+    style: dict[str, Any] = {"linestyle": "--"}
+    if _purely_real(result) and np.any((lower <= 0.0) & (upper > 0.0)):
+        lower = np.where(lower > 0.0, lower, np.nan)
+        lower_label += f" ({REAL_LOWER_NOTE})"
+        style = {"linestyle": "--", "marker": ".", "markersize": 3.0}
+    ax.semilogx(w, lower, color=color, lw=1.0, label=lower_label, **style)
 
 
 def _unit_line(ax) -> None:
@@ -69,6 +100,9 @@ def mu_plot(
     mark_peaks: bool = True,
 ) -> Figure:
     """μ upper (solid) and lower (dashed) bounds against frequency, the unit line, peaks marked.
+
+    Legends name the curve (``"RP H∞: μ upper bound"``, with a mapping of designs
+    ``"<design>: μ upper bound"``) and carry each marked peak's value and frequency.
 
     Parameters
     ----------
@@ -104,7 +138,7 @@ def mu_plot(
     fig, axes = new_figure()
     ax = axes[0, 0]
     for kind, result in _kinds(analysis, which):
-        name = f"{_KIND_SHORT.get(kind, 'μ')} {design}".strip()
+        name = f"{_KIND_SHORT[kind]} {design}".strip() if kind in _KIND_SHORT else design
         _draw_mu(ax, result, name=name, color=ROLE_COLORS.get(kind, "C0"), mark_peak=mark_peaks)
     _unit_line(ax)
     ax.margins(y=0.12)  # head room for the peak labels
@@ -206,11 +240,12 @@ def hsv_plot(hsv: Any, *, kept: int | None = None, design: str = "", title: str 
     n = np.arange(1, values.size + 1)
     colors = ["tab:blue" if kept is None or i <= kept else "0.65" for i in n]
     ax.bar(n, np.maximum(values, np.finfo(float).tiny), color=colors,
-           label=f"σ_i {design}".strip())
+           label=f"σ{subscript('i')} {design}".strip())
     ax.set_yscale("log")
     if kept is not None:
         ax.axvline(kept + 0.5, color=ROLE_COLORS["limit"], linestyle=":",
                    label=f"order {kept} kept")
-    finish(ax, xlabel="State index i", ylabel="Hankel singular value σ_i", title=title)
+    finish(ax, xlabel="State index i", ylabel=f"Hankel singular value σ{subscript('i')}",
+           title=title)
     ax.xaxis.get_major_locator().set_params(integer=True)
     return fig

@@ -21,6 +21,8 @@ from ._style import (
     frequency_response,
     named,
     new_figure,
+    set_db_limits,
+    subscript,
 )
 
 __all__ = ["bode", "family_bode", "sigma", "weight_vs_sensitivity"]
@@ -105,6 +107,7 @@ def bode(
             r = 2 * i if phase else i
             head = f"{ins[j]} → {outs[i]}" if p * m > 1 else ""
             finish(axes[r, j], ylabel=MAG_DB_LABEL, title=head, logx=True, legend=(i, j) == (0, 0))
+            set_db_limits(axes[r, j])
             if phase:
                 finish(axes[r + 1, j], ylabel=PHASE_LABEL, logx=True, legend=False)
     for ax in axes[-1]:
@@ -122,7 +125,10 @@ def sigma(
     labels: Iterable[str] | None = None,
     title: str = "",
 ) -> Figure:
-    """Singular values σ_i(H(jω)) [dB] against log frequency; σ̄ solid, the others dashed.
+    """Singular values σᵢ(H(jω)) [dB] against log frequency; σ̄ solid, the others dashed.
+
+    The y axis spans :data:`~robustctl.plotting._style.DB_RANGE` below the highest curve at
+    most, so that singular values that are zero up to round-off do not set the scale.
 
     Examples
     --------
@@ -142,8 +148,9 @@ def sigma(
         line = ax.semilogx(wk, db(sv[:, 0]), label=name)[0]
         for k in range(1, sv.shape[1]):
             ax.semilogx(wk, db(sv[:, k]), color=line.get_color(), linestyle="--",
-                        label=f"σ_{k + 1} {label}".strip() if k == 1 else None)
+                        label=f"σ{subscript(k + 1)} {label}".strip() if k == 1 else None)
     finish(ax, xlabel=FREQ_LABEL, ylabel="Singular values [dB]", title=title, logx=True)
+    set_db_limits(ax)
     return fig
 
 
@@ -202,6 +209,7 @@ def family_bode(
         if phase:
             axes[1, 0].semilogx(wk, _phase_deg(resp[output, input]), color="black", lw=2.0)
     finish(axes[0, 0], ylabel=MAG_DB_LABEL, title=title, logx=True)
+    set_db_limits(axes[0, 0])
     if phase:
         finish(axes[1, 0], ylabel=PHASE_LABEL, logx=True, legend=False)
     axes[-1, 0].set_xlabel(FREQ_LABEL)
@@ -248,4 +256,5 @@ def weight_vs_sensitivity(
         ax.semilogx(wk, -db(resp[0, 0]), color=ROLE_COLORS["bound"], lw=2.0, linestyle=":",
                     label="1/|Wp|")
     finish(ax, xlabel=FREQ_LABEL, ylabel=MAG_DB_LABEL, title=title, logx=True)
+    set_db_limits(ax)
     return fig

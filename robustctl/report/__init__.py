@@ -2,11 +2,15 @@
 
 ``SectionResult``/``Comparison`` are what a study section returns; ``Report`` runs an ordered list
 of sections into ``index.html``, ``report.md``, ``results.json`` and ``figures/``;
-``run_section_script`` runs one section as a design script (``reports/<id>.py``).
+``run_section_script`` runs one section as a design script (``reports/<id>.py``);
+``section_link`` writes a cross-link from one section's text to another section.
 """
 
+from ._links import section_link
 from .builder import Report, SectionFailed
 from .script import run_section_script
 from .section import Comparison, SectionResult
 
-__all__ = ["Comparison", "Report", "SectionFailed", "SectionResult", "run_section_script"]
+__all__ = [
+    "Comparison", "Report", "SectionFailed", "SectionResult", "run_section_script", "section_link",
+]

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import RobustCtlError
-from .section import Comparison, SectionResult
+from .section import DEFAULT_TOLERANCE, Comparison, SectionResult
 
 __all__ = [
     "FIGURE_DPI",
@@ -129,9 +129,10 @@ def _release(fig: Any) -> None:
 
 
 def comparison_record(comparison: Comparison) -> dict[str, Any]:
-    """A comparison as a JSON-ready dict, with its relative difference."""
+    """A comparison as a JSON-ready dict, with its relative difference and verdict."""
     record = to_jsonable(asdict(comparison))
     record["difference"] = to_jsonable(comparison.difference)
+    record["verdict"] = comparison.verdict
     return record
 
 
@@ -156,16 +157,41 @@ def format_difference(comparison: Comparison) -> str:
     return "0.0 %" if abs(diff) < 5e-4 else f"{100.0 * diff:+.1f} %"  # no "-0.0 %"
 
 
+#: Column of the verdict in :func:`comparison_rows`.
+VERDICT_COLUMN = 5
+
+#: The sentence that explains the verdict column, printed under every comparison table.
+VERDICT_LEGEND = (
+    "Verdict: *meets* when our number satisfies a requirement (\"< 20\") or lies within "
+    f"±{100 * DEFAULT_TOLERANCE:g} % of a printed number (unless the row states another "
+    "tolerance), *misses* otherwise, *n.a.* when there is nothing to judge (no reference, or "
+    "text)."
+)
+
+
+def format_verdict(comparison: Comparison) -> str:
+    """The verdict, with the tolerance when the row states its own (``"meets (±1 %)"``)."""
+    verdict = comparison.verdict
+    if comparison.tolerance is None or comparison.verdict == "n.a.":
+        return verdict
+    return f"{verdict} (±{100.0 * comparison.tolerance:g} %)"
+
+
 def comparison_rows(comparisons: list[Comparison]) -> list[list[str]]:
-    """Rows (quantity, ours, thesis, unit, difference, note) as strings, header first."""
-    rows = [["quantity", "ours", "reference", "unit", "difference", "note"]]
+    """Rows (quantity, ours, reference, unit, difference, verdict, note), header first.
+
+    Examples
+    --------
+    >>> comparison_rows([Comparison("overshoot", 46.2, "< 20", "%")])[1]
+    ['overshoot', '46.2', '< 20', '%', '—', 'misses', '']
+    """
+    rows = [["quantity", "ours", "reference", "unit", "difference", "verdict", "note"]]
     for c in comparisons:
         reference = format_value(c.reference)
         if c.reference is not None and c.source and c.source != "thesis":
             reference = f"{reference} ({c.source})"
-        rows.append(
-            [c.quantity, format_value(c.ours), reference, c.unit, format_difference(c), c.note]
-        )
+        rows.append([c.quantity, format_value(c.ours), reference, c.unit, format_difference(c),
+                     format_verdict(c), c.note])
     return rows
 
 
@@ -175,9 +201,9 @@ def comparison_table(comparisons: list[Comparison]) -> str:
     Examples
     --------
     >>> print(comparison_table([Comparison("gamma", 1.0, 1.25, "", "different weights")]))
-    quantity  ours  reference  unit  difference  note
-    --------  ----  ---------  ----  ----------  -----------------
-    gamma     1     1.25             -20.0 %     different weights
+    quantity  ours  reference  unit  difference  verdict  note
+    --------  ----  ---------  ----  ----------  -------  -----------------
+    gamma     1     1.25             -20.0 %     misses   different weights
     """
     if not comparisons:
         return "(no comparisons)"

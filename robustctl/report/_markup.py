@@ -1,14 +1,17 @@
 """A small Markdown-to-HTML converter for section summaries (no third-party dependency).
 
 Covers what the summaries use: paragraphs, headings, bullet and numbered lists, pipe tables,
-fenced code blocks and the inline forms ``code``, **bold**, *emphasis* and [links](url). All text
-is HTML-escaped first, so a summary can never inject markup.
+fenced code blocks and the inline forms ``code``, **bold**, *emphasis* and [links](url), and plain
+text math's sub- and superscripts (``σ_{k+1}``, ``μ_RP``; see :mod:`robustctl.report._math`). All
+text is HTML-escaped first, so a summary can never inject markup.
 """
 
 from __future__ import annotations
 
 import html
 import re
+
+from ._math import math_to_html
 
 __all__ = ["inline", "markdown_to_html"]
 
@@ -26,8 +29,9 @@ def inline(text: str) -> str:
 
     Examples
     --------
-    >>> inline("**μ** < 1 for `K_mu`, see [the model](model.html)")
-    '<strong>μ</strong> &lt; 1 for <code>K_mu</code>, see <a href="model.html">the model</a>'
+    >>> inline("**μ_RP** < 1 for `K_mu`, see [the model](model.html)")
+    '<strong>μ<sub>RP</sub></strong> &lt; 1 for <code>K_mu</code>, see <a href="model.html">the \
+model</a>'
     """
     parts = text.split("`")
     out = []
@@ -37,10 +41,20 @@ def inline(text: str) -> str:
             continue
         if i % 2 == 1:  # an unmatched backtick is literal
             part = "`" + part
-        piece = html.escape(part, quote=False)
-        piece = _LINK.sub(lambda m: f'<a href="{html.escape(m[2])}">{m[1]}</a>', piece)
+        piece = _links_and_math(html.escape(part, quote=False))
         piece = _BOLD.sub(r"<strong>\1</strong>", piece)
         out.append(_EM.sub(r"<em>\1</em>", piece))
+    return "".join(out)
+
+
+def _links_and_math(escaped: str) -> str:
+    """Links rendered and math rendered in the text around them and in their labels (not URLs)."""
+    out, last = [], 0
+    for match in _LINK.finditer(escaped):
+        out.append(math_to_html(escaped[last : match.start()]))
+        out.append(f'<a href="{html.escape(match[2])}">{math_to_html(match[1])}</a>')
+        last = match.end()
+    out.append(math_to_html(escaped[last:]))
     return "".join(out)
 
 

@@ -20,13 +20,13 @@ import re
 import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 from .._version import __version__
-from ..errors import RobustCtlError
+from ..errors import InvalidOptionError, RobustCtlError
 from ._common import check_section_result, save_figures
 from ._folder import check_target, has_marker, staged_folder
 from .html import render_html
@@ -132,6 +132,36 @@ class Report:
     def section_ids(self) -> tuple[str, ...]:
         """The section identifiers, in display order."""
         return tuple(sid for sid, _ in self.sections)
+
+    def subset(self, section_ids: Sequence[str]) -> Report:
+        """The same report with only ``section_ids`` (kept in the report's order).
+
+        Raises
+        ------
+        InvalidOptionError
+            A name is not a section of this report (the message lists the valid ones), or
+            ``section_ids`` is empty.
+
+        Examples
+        --------
+        >>> report = Report("demo", "Demo", [("a", "m:run"), ("b", "m:run"), ("c", "m:run")])
+        >>> report.subset(["c", "a"]).section_ids
+        ('a', 'c')
+        """
+        wanted = list(dict.fromkeys(section_ids))
+        unknown = [sid for sid in wanted if sid not in self.section_ids]
+        if unknown or not wanted:
+            found = (f"{', '.join(map(repr, unknown))} "
+                     f"{'is not a section' if len(unknown) == 1 else 'are not sections'}"
+                     if unknown else "no section was named")
+            raise InvalidOptionError(
+                f"section: {found} of report {self.name!r}; choose from "
+                f"{', '.join(self.section_ids)}"
+            )
+        kept = [(sid, target) for sid, target in self.sections if sid in wanted]
+        note = f"This build has {len(kept)} of the report's {len(self.sections)} sections."
+        description = f"{self.description.rstrip()}\n\n{note}\n" if self.description else note
+        return replace(self, sections=kept, description=description)
 
     def load(self, section_id: str) -> Callable[..., SectionResult]:
         """Import and return the ``run`` function of one section (:class:`SectionFailed` if not)."""

@@ -5,7 +5,9 @@ from __future__ import annotations
 from dataclasses import fields
 from typing import Any
 
-from ._common import comparison_rows, format_value
+from ._common import VERDICT_LEGEND, comparison_rows, format_value
+from ._links import resolve_section_links, section_anchor
+from ._math import math_to_unicode
 from .section import Comparison
 
 __all__ = ["comparisons_of", "figure_captions", "number_rows", "render_markdown", "run_rows"]
@@ -86,20 +88,39 @@ def _table(rows: list[list[str]]) -> list[str]:
     return [line(rows[0]), "|" + "---|" * len(rows[0]), *(line(r) for r in rows[1:])]
 
 
-def _section(index: int, section: dict[str, Any]) -> list[str]:
-    lines = [f'<a id="sec-{section["id"]}"></a>', "", f"## {index}. {section['title']}", ""]
+def _text(text: str, present: set[str]) -> str:
+    """Section text for Markdown: dead section links dropped, braced math as Unicode."""
+    return _outside_code(resolve_section_links(text, present), math_to_unicode)
+
+
+def _outside_code(text: str, rewrite) -> str:
+    """Apply ``rewrite`` to ``text`` except fenced code blocks and inline code spans."""
+    blocks = text.split("```")
+    for i in range(0, len(blocks), 2):  # even pieces are outside fences
+        spans = blocks[i].split("`")
+        spans[::2] = [rewrite(piece) for piece in spans[::2]]
+        blocks[i] = "`".join(spans)
+    return "```".join(blocks)
+
+
+def _section(index: int, section: dict[str, Any], present: set[str]) -> list[str]:
+    title = math_to_unicode(section["title"])
+    lines = [f'<a id="{section_anchor(section["id"])}"></a>', "", f"## {index}. {title}", ""]
     if section["summary"].strip():
-        lines += [section["summary"].strip(), ""]
+        lines += [_text(section["summary"].strip(), present), ""]
     for name, caption in figure_captions(section):
+        caption = _text(caption, present)
         lines += [f"![{caption}](figures/{name})", "", f"*{caption}*", ""]
     comparisons = comparisons_of(section)
     if comparisons:
         lines += ["Our numbers beside the reference (thesis unless stated):", ""]
-        lines += [*_table(comparison_rows(comparisons)), ""]
+        rows = [[_text(cell, present) for cell in row] for row in comparison_rows(comparisons)]
+        lines += [*_table(rows), "", VERDICT_LEGEND, ""]
     if section["numbers"]:
         lines += ["<details><summary>All numbers of this section</summary>", ""]
         lines += [*_table(number_rows(section["numbers"])), "", "</details>", ""]
     lines += [f"Section `{section['id']}` ran in {section['wall_time_s']:.1f} s.", ""]
+    lines += ["[↑ back to top](#top)", ""]
     return lines
 
 
@@ -111,20 +132,22 @@ def render_markdown(results: dict[str, Any]) -> str:
     >>> results = {"robustctl_report": {"title": "Demo", "description": "", "quick": True,
     ...            "created_utc": "2026-01-01T00:00:00Z"}, "python": "3.11", "versions": {},
     ...            "wall_time_s": {"total": 0.5, "sections": {}}, "sections": {}}
-    >>> render_markdown(results).splitlines()[0]
-    '# Demo'
+    >>> render_markdown(results).splitlines()[:3]
+    ['<a id="top"></a>', '', '# Demo']
     """
     meta = results["robustctl_report"]
     sections = list(results["sections"].values())
-    lines = [f"# {meta['title']}", ""]
+    lines = ['<a id="top"></a>', "", f"# {meta['title']}", ""]
     if meta["description"].strip():
         lines += [meta["description"].strip(), ""]
     mode = "quick (coarse grids, fewer iterations)" if meta["quick"] else "full"
     lines += [f"Mode: {mode}. Total wall time {results['wall_time_s']['total']:.1f} s.", ""]
     lines += ["## Contents", ""]
-    lines += [f"{i}. [{s['title']}](#sec-{s['id']})" for i, s in enumerate(sections, 1)]
+    lines += [f"{i}. [{math_to_unicode(s['title'])}](#{section_anchor(s['id'])})"
+              for i, s in enumerate(sections, 1)]
     lines += ["", ""]
+    present = {s["id"] for s in sections}
     for i, section in enumerate(sections, 1):
-        lines += _section(i, section)
+        lines += _section(i, section, present)
     lines += ["## Run information", "", *_table(run_rows(results)), ""]
     return "\n".join(lines)

@@ -9,19 +9,58 @@ comparisons of our numbers with a reference (e.g. the thesis's printed values).
 
 from __future__ import annotations
 
+import math
+import re
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["Comparison", "SectionResult", "section_logger"]
+from ..errors import InvalidOptionError
+
+__all__ = ["DEFAULT_TOLERANCE", "VERDICTS", "Comparison", "SectionResult", "section_logger"]
+
+#: Relative tolerance within which our number "meets" a printed reference number, unless the
+#: comparison states its own: 5 %, the scatter expected between two implementations of the same
+#: design on a model that the reference does not fully state.
+DEFAULT_TOLERANCE = 0.05
+
+#: The verdicts of :attr:`Comparison.verdict`.
+VERDICTS = ("meets", "misses", "n.a.")
+
+_REQUIREMENT = re.compile(
+    r"^\s*(<=|>=|<|>|≤|≥)\s*([-+−]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(?:[^\d\s].*)?$"
+)
+_HOLDS = {
+    "<": lambda a, b: a < b, "<=": lambda a, b: a <= b, "≤": lambda a, b: a <= b,
+    ">": lambda a, b: a > b, ">=": lambda a, b: a >= b, "≥": lambda a, b: a >= b,
+}
+
+
+def _number(value: object) -> float | None:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return None
+    value = float(value)
+    return value if math.isfinite(value) else None
 
 
 @dataclass(frozen=True)
 class Comparison:
     """Our value of a quantity beside a reference value (``None`` when there is none).
 
-    ``note`` is a one-line explanation, required in spirit wherever the two differ.
+    ``note`` is a one-line explanation, required in spirit wherever the two differ. A reference
+    is a number to reproduce, a requirement written as a comparison (``"< 20"``, ``"≤ 1"``,
+    ``">= 0.5"``), any other text, or ``None``. ``tolerance`` is the relative tolerance within
+    which our number meets a reference number (default :data:`DEFAULT_TOLERANCE`).
+
+    Examples
+    --------
+    >>> Comparison("overshoot", 46.2, "< 20", "%").verdict
+    'misses'
+    >>> Comparison("γ", 1.02, 1.0).verdict, Comparison("γ", 1.02, 1.0, tolerance=0.01).verdict
+    ('meets', 'misses')
+    >>> Comparison("order", 13).verdict
+    'n.a.'
     """
 
     quantity: str
@@ -30,6 +69,15 @@ class Comparison:
     unit: str = ""
     note: str = ""
     source: str = "thesis"
+    tolerance: float | None = None
+
+    def __post_init__(self) -> None:
+        tol = self.tolerance
+        if tol is not None and not (_number(tol) is not None and tol >= 0):
+            raise InvalidOptionError(
+                f"Comparison {self.quantity!r}: tolerance={tol!r} must be a finite relative "
+                "tolerance ≥ 0 (e.g. 0.05 for 5 %) or None for the default"
+            )
 
     @property
     def difference(self) -> float | None:
@@ -38,6 +86,27 @@ class Comparison:
         if isinstance(ours, int | float) and isinstance(ref, int | float) and ref:
             return (float(ours) - float(ref)) / abs(float(ref))
         return None
+
+    @property
+    def verdict(self) -> str:
+        """``"meets"``, ``"misses"`` or ``"n.a."`` (see :data:`VERDICTS`).
+
+        A requirement (``"< 20"`` …) is met when our number satisfies it; a reference number
+        when ``|ours − reference| ≤ tolerance·|reference|``. Anything else, a missing or
+        non-finite number of ours included, is ``"n.a."``: nothing to judge.
+        """
+        ours = _number(self.ours)
+        if ours is None or self.reference is None:
+            return "n.a."
+        ref = _number(self.reference)
+        if ref is not None:
+            tol = DEFAULT_TOLERANCE if self.tolerance is None else float(self.tolerance)
+            return "meets" if abs(ours - ref) <= tol * abs(ref) else "misses"
+        match = _REQUIREMENT.match(str(self.reference)) if isinstance(self.reference, str) else None
+        if match is None:
+            return "n.a."
+        bound = float(match[2].replace("−", "-"))
+        return "meets" if _HOLDS[match[1]](ours, bound) else "misses"
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ from plants.bosch_scara.problems import Design
 from robustctl.metrics import step_metrics
 from robustctl.mu import RobustAnalysis, robust_analysis, worst_case_gain_curve
 from robustctl.plotting import bode, mu_plot, step_family
+from robustctl.report import section_link
 from robustctl.report.section import Comparison, SectionResult, section_logger
 
 __all__ = ["THESIS", "run"]
@@ -82,6 +83,7 @@ def _degradation_figure(curves: dict) -> Figure:
 
 def _figures(mu: MuDesign, hinf: Design, analyses, curves, families, w, t) -> dict:
     loops = {"H∞": hinf.loops, "μ": mu.loops}
+    by_controller = {f"{k} controller": v for k, v in analyses.items()}  # legends name K
     return {
         "fig4_33_controllers": bode(
             {"H∞": hinf.K, "μ": mu.K}, w, title="Controllers u = K (r − θ_L)"
@@ -89,11 +91,13 @@ def _figures(mu: MuDesign, hinf: Design, analyses, curves, families, w, t) -> di
         "fig4_34_closed_loops": bode(
             {k: v.T for k, v in loops.items()}, w, title="Closed loops r → θ_L (nominal)"
         ),
-        "fig4_35_robust_stability": mu_plot(analyses, which=("rs",), title="Robust stability"),
+        "fig4_35_robust_stability": mu_plot(by_controller, which=("rs",),
+                                            title="Robust stability"),
         "fig4_36_nominal_performance": mu_plot(
-            analyses, which=("np",), title="Nominal performance"
+            by_controller, which=("np",), title="Nominal performance"
         ),
-        "fig4_37_robust_performance": mu_plot(analyses, which=("rp",), title="Robust performance"),
+        "fig4_37_robust_performance": mu_plot(by_controller, which=("rp",),
+                                              title="Robust performance"),
         "fig4_38_performance_degradation": _degradation_figure(curves),
         "reference_steps": step_family(
             {k: [m["loops"].T for m in f] for k, f in families.items()},
@@ -227,8 +231,9 @@ def _verdict(h: dict, m: dict) -> str:
     rp1 = (
         "μ_RP < 1: robust performance holds"
         if rp_m < 1
-        else "μ_RP stays above 1 on our model, unlike the thesis (see the μ-synthesis "
-        "section: complex D-K and the torsional mode)"
+        else "μ_RP stays above 1 on our model, unlike the thesis (see "
+        + section_link("mu_synthesis", "the μ-synthesis section")
+        + ": complex D-K and the torsional mode)"
     )
     return f"The μ controller {rp}; {rs}; {deg}. For the μ controller, {rp1}."
 

@@ -38,6 +38,7 @@ from robustctl.lpv import PolytopicSystem
 from robustctl.lpv.synthesis import lpv_gamma_opt
 from robustctl.mu import robust_analysis
 from robustctl.plotting import bode, mu_plot, weight_vs_sensitivity
+from robustctl.report import section_link
 from robustctl.report.section import Comparison, SectionResult, section_logger
 
 __all__ = ["CASES", "JM_CORRECTED", "JM_PRINTED", "THESIS", "case_numbers", "run"]
@@ -335,8 +336,9 @@ def _reading(cases: dict, verdict: list[dict]) -> str:
         out.append(f"Still more than ×{CLOSED:g} from the thesis with Jm1 = {JM_CORRECTED:g}, "
                    "so not explained by the inertia: " + ", ".join(open_) + ".")
     if any(v["quantity"].startswith("§4.6.1") for v in verdict if v["gap_suspected"] > CLOSED):
-        out.append("For the mixed-sensitivity designs the nominal_mixsyn section's explanation "
-                   "stands: our input u is the current set point [A] with wu = 1 on it, and the "
+        out.append("For the mixed-sensitivity designs the explanation of "
+                   + section_link("nominal_mixsyn", "the nominal mixed-sensitivity section")
+                   + " stands: our input u is the current set point [A] with wu = 1 on it, and the "
                    "thesis's model is not fully stated (docs/models/bosch_scara.md).")
     out.append("This is a sensitivity check: no model number is changed to match the thesis.")
     return " ".join(out)

@@ -29,6 +29,7 @@ from robustctl.reduction import (
     hankel_norm_approx,
     hankel_singular_values,
 )
+from robustctl.report import section_link
 from robustctl.report.section import Comparison, SectionResult, section_logger
 from robustctl.stability import pole_stability
 
@@ -299,10 +300,14 @@ def _peaks(analysis) -> dict:
     }
 
 
+MU_SECTION = section_link("mu_synthesis", "the μ-synthesis section")
+
+
 def _summary(what: str, K, chosen: Candidate, rp_full: float, bt_rp: float) -> str:
     red = chosen.reduction
     return (
-        f"The {what} has order {K.nstates}. Glover's optimal Hankel-norm approximation "
+        f"The {what.replace('section mu_synthesis', MU_SECTION)} has order {K.nstates}. "
+        "Glover's optimal Hankel-norm approximation "
         "(unstable or marginally stable modes kept exactly) was tried at increasing orders; "
         f"order {chosen.order} is the smallest whose closed loop is stable with an RP peak "
         f"(mixed-μ upper bound) of {chosen.rp_peak:.4g}, within {RP_TOLERANCE:.0%} of the "

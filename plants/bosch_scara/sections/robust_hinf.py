@@ -25,6 +25,7 @@ from plants.bosch_scara.problems import (
 from robustctl.metrics import loop_metrics, step_metrics
 from robustctl.norms import hinf_norm
 from robustctl.plotting import family_bode, sigma, step_family, weight_vs_sensitivity
+from robustctl.report import section_link
 from robustctl.report.section import Comparison, SectionResult, section_logger
 from robustctl.stability import stability
 
@@ -36,8 +37,12 @@ THESIS = {"sigma_np": 0.94998, "mu_rs": 0.90675, "mu_rp": 1.7584, "overshoot_pct
 CAPTIONS = {
     "fig4_15_open_loop_family": "Open loop u → θ_L over the δ grid (thesis Fig. 4.15).",
     "fig4_16_closed_loop_sigma": "Singular values of the closed loop N = F_l(P, K), all channels "
-    "(top) and the performance part N22: (r, d) → (e_p, e_u) (thesis Fig. 4.16).",
-    "fig4_18_sensitivity_vs_weight": "|S| of the nominal loop against 1/|Wp| (thesis Fig. 4.18).",
+    "(blue), and of its performance part N22: (r, d) → (e_p, e_u) (orange); σ̄ solid, σ₂ dashed "
+    "(thesis Fig. 4.16). The axis stops 160 dB below the largest σ̄: the singular values below "
+    "it are zero up to round-off.",
+    "fig4_18_sensitivity_vs_weight": "|S| (solid) and |T| (dashed) of the nominal loop of both "
+    "designs against 1/|Wp| (thesis Fig. 4.18); the axis stops 160 dB below the top, where |T| "
+    "has long rolled off.",
     "fig4_21_closed_loop_family": "Closed loop r → θ_L over the δ grid (thesis Fig. 4.21).",
     "fig4_22_reference_steps": "Reference steps over the δ grid (thesis Fig. 4.22).",
     "fig4_23_disturbance_steps": "Load-torque steps τ_LD = 1 N m over the δ grid "
@@ -164,7 +169,8 @@ def _comparisons(numbers: dict) -> list[Comparison]:
     for name in ("RS", "RP"):
         out.append(Comparison(f"μ_{name} peak (thesis formulation)", "see the μ-analysis section",
                               THESIS[f"mu_{name.lower()}"], "",
-                              "mixed real μ bounds are computed there", src))
+                              "mixed real μ bounds are computed in "
+                              + section_link("robust_hinf_mu", "the μ-analysis section"), src))
     return out
 
 
@@ -205,7 +211,8 @@ def _summary(numbers: dict) -> str:
         "Neither meets the thesis's Wp (‖Wp S‖∞ > 1): the plant model differs "
         "(docs/models/bosch_scara.md: the "
         "thesis's model is not fully stated and its u is a motor torque, ours the current set "
-        "point [A]). The μ section analyses the thesis-formulation controller (RS, NP, RP)."
+        "point [A]). " + section_link("robust_hinf_mu", "The μ-analysis section")
+        + " analyses the thesis-formulation controller (RS, NP, RP)."
     )
 
 

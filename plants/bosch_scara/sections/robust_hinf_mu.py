@@ -32,7 +32,10 @@ __all__ = ["THESIS", "closed_loop_poles_at", "run"]
 THESIS = {"rs": 0.90675, "np": 0.94998, "rp": 1.7584}
 CAPTIONS = {
     "fig4_19_robust_stability": "Robust stability of the H∞ design: μ_Δ(N11) upper (solid) and "
-    "lower (dashed) bounds for the real parametric Δ = diag(δ_J, δ_F) (thesis Fig. 4.19).",
+    "lower (dashed) bounds for the real parametric Δ = diag(δ_J, δ_F) (thesis Fig. 4.19). For a "
+    "purely real Δ the lower bound is 0 except at the critical frequencies, where a real δ can "
+    "make det(I − N11 Δ) vanish; it is drawn only where it is positive, and the upper bound is "
+    "the guaranteed one.",
     "fig4_20_performance": "Nominal performance σ̄(N22) and robust performance μ_Δe(N), "
     "Δe = diag(δ_J, δ_F, Δp) (thesis Fig. 4.20).",
     "fig4_38_worst_case_performance": "Worst-case weighted performance gain of the H∞ design as "
