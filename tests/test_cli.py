@@ -99,6 +99,40 @@ def test_usage_errors_exit_2_with_usage(fake_reports, argv, message, capsys, tmp
     assert list(tmp_path.iterdir()) == []
 
 
+def test_section_option_builds_only_the_named_sections(fake_reports, tmp_path, capsys):
+    out = tmp_path / "part"
+    # the report's failing section is not run when only the good one is asked for
+    assert cli.main(["report", "broken", "--out", str(out), "--section", "ok"]) == 0
+    assert list(json.loads((out / "results.json").read_text())["sections"]) == ["ok"]
+    assert cli.main(["report", "broken", "--out", str(out), "--force",
+                     "--section", "ok,bad"]) == 1
+    assert "section 'bad' failed" in capsys.readouterr().err
+    assert cli.main(["report", "broken", "--out", str(out), "--force",
+                     "--section", "ok", "--section", "bad"]) == 1
+    assert "section 'bad' failed" in capsys.readouterr().err
+
+
+def test_unknown_section_is_a_usage_error_listing_the_valid_ones(fake_reports, tmp_path, capsys):
+    out = tmp_path / "none"
+    assert cli.main(["report", "broken", "--out", str(out), "--section", "ok,nosuch"]) == 2
+    err = capsys.readouterr().err
+    assert "'nosuch' is not a section of report 'broken'; choose from ok, bad" in err
+    assert not out.exists()
+
+
+def test_section_option_on_the_bosch_scara_report(tmp_path, capsys):
+    # plant_family is the cheapest section of the real report (about 2 s in a quick build)
+    out = tmp_path / "plant"
+    assert cli.main(["report", "bosch-scara", "--quick", "--out", str(out),
+                     "--section", "plant_family"]) == 0
+    results = json.loads((out / "results.json").read_text())
+    assert list(results["sections"]) == ["plant_family"]
+    html_text = (out / "index.html").read_text(encoding="utf-8")
+    assert html_text.count('data-section="') == 1 and 'href="#top"' in html_text
+    assert cli.main(["report", "bosch-scara", "--out", str(out), "--section", "plant"]) == 2
+    assert "choose from robot_core, plant_family, nominal_mixsyn" in capsys.readouterr().err
+
+
 def test_installed_entry_point_and_module_entry():
     # The real registry: pyproject declares bosch-scara in the robustctl.reports group.
     reports = cli.available_reports()

@@ -237,3 +237,49 @@ def test_plotting_imports_no_other_helper_module_and_opens_no_pyplot_figure():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          env={**os.environ, "MPLBACKEND": "Agg", "OPENBLAS_NUM_THREADS": "1"})
     assert out.stdout.split() == ["[]", "[]"]
+
+
+def test_db_limits_cut_the_axis_a_dynamic_range_below_the_top():
+    from robustctl.plotting._style import DB_RANGE, db_limits
+
+    # curves from +35 to −90 dB plus round-off noise at −280…−350 dB: the noise is cut
+    lo, hi = db_limits([[35.0, 0.0, -90.0], [-350.0, -280.0, -np.inf]], pad=0.0)
+    assert (lo, hi) == (35.0 - DB_RANGE, 35.0)
+    # within the range the data's own extent is kept, padded by 5 % of the span at both ends
+    lo, hi = db_limits([[10.0, -20.0]])
+    assert (lo, hi) == pytest.approx((-21.5, 11.5))
+    assert db_limits([[np.nan, -np.inf]]) is None
+    assert db_limits([[3.0, 3.0]], pad=0.0) == (3.0, 3.0)
+
+
+def test_sigma_of_a_rank_one_system_keeps_the_round_off_singular_value_off_the_axis():
+    # [[G, G], [G, G]] with G = 1/(s+1) has σ̄ = 2|G| and σ₂ = 0 exactly: numerically round-off
+    G = control.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0]], [[0.0, 0.0], [0.0, 0.0]])
+    w = np.logspace(-2, 3, 60)
+    fig = plotting.sigma(G, w)
+    ax = fig.axes[0]
+    top, second = ax.get_lines()
+    assert second.get_label() == "σ₂"
+    lo, hi = ax.get_ylim()
+    peak = 20 * np.log10(2.0 / np.abs(1j * w + 1)).max()
+    np.testing.assert_allclose(top.get_ydata().max(), peak, atol=1e-9)
+    assert hi >= peak and lo > peak - 200.0  # the autoscale would have followed σ₂ to ≲ −300
+    assert np.all(second.get_ydata() < lo)
+
+
+def test_the_lower_bound_of_a_purely_real_mu_is_drawn_only_where_positive():
+    from robustctl.uncertain import BlockStructure
+
+    w = np.logspace(-1, 1, 5)
+    lower = np.array([0.0, 0.2, 0.0, 0.3, 0.0])
+    real = NS(omega=w, upper=np.full(5, 0.5), lower=lower,
+              blocks=BlockStructure([("real", 1), ("real", 1)]))
+    fig = plotting.mu_plot(real, design="H∞")
+    drawn = next(ln for ln in fig.axes[0].get_lines() if "lower" in ln.get_label())
+    np.testing.assert_array_equal(np.isnan(drawn.get_ydata()), lower == 0.0)
+    assert "real Δ" in drawn.get_label()
+    mixed = NS(**{**vars(real), "blocks": BlockStructure([("real", 1), ("complex", 1)])})
+    drawn = next(ln for ln in plotting.mu_plot(mixed).axes[0].get_lines()
+                 if "lower" in ln.get_label())
+    np.testing.assert_array_equal(drawn.get_ydata(), lower)  # a mixed problem's zeros are shown
+    assert drawn.get_label() == "μ lower bound"

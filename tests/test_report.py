@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from robustctl.errors import RobustCtlError
+from robustctl.errors import InvalidOptionError, RobustCtlError
 from robustctl.report import Comparison, SectionResult
 from robustctl.report._folder import OutputExistsError
 from robustctl.report._markup import markdown_to_html
@@ -54,6 +54,16 @@ def _analysis(*, quick=False, verbose=True):
     )
 
 
+def _linking(*, quick=False, verbose=True):
+    return SectionResult(
+        "Links",
+        "As [the analysis](#sec-analysis) shows, σ_{k+1} is small; [the LPV design](#sec-lpv) "
+        "is not part of this report.",
+        comparisons=[Comparison("overshoot", 46.2, "< 20", "%",
+                                "see [the analysis](#sec-analysis)")],
+    )
+
+
 def _broken(*, quick=False, verbose=True):
     raise FloatingPointError("Riccati solver diverged")
 
@@ -69,7 +79,7 @@ def _not_a_result(*, quick=False, verbose=True):
 @pytest.fixture
 def fake_sections(monkeypatch):
     module = types.ModuleType("fake_report_sections")
-    for fn in (_intro, _analysis, _broken, _interrupted, _not_a_result):
+    for fn in (_intro, _analysis, _linking, _broken, _interrupted, _not_a_result):
         setattr(module, fn.__name__.lstrip("_"), fn)
     monkeypatch.setitem(sys.modules, module.__name__, module)
     return module.__name__
@@ -84,9 +94,12 @@ class _Collector(HTMLParser):
     def __init__(self):
         super().__init__()
         self.sections, self.images, self.links, self.tables = [], [], [], 0
+        self.ids = set()
 
     def handle_starttag(self, tag, attrs):
         attrs = dict(attrs)
+        if "id" in attrs:
+            self.ids.add(attrs["id"])
         if tag == "section" and "data-section" in attrs:
             self.sections.append(attrs["data-section"])
         elif tag == "img":
@@ -303,3 +316,50 @@ def test_markdown_subset_escapes_and_renders_blocks():
     assert "<ol><li>first</li><li>second wrapped</li></ol>" in out
     assert "<pre><code>a &lt; b</code></pre>" in out
     assert "<thead><tr><th>k</th><th>v</th></tr></thead>" in out
+
+
+def _page(path) -> _Collector:
+    page = _Collector()
+    page.feed(path.read_text(encoding="utf-8"))
+    page.close()
+    return page
+
+
+def test_cross_links_work_and_every_section_links_back_to_the_top(tmp_path, fake_sections):
+    out = tmp_path / "links"
+    _report(fake_sections, ("links", f"{fake_sections}:linking")).build(out, verbose=False)
+    page = _page(out / "index.html")
+    html_text = (out / "index.html").read_text(encoding="utf-8")
+    internal = [href for href in page.links if href.startswith("#")]
+    assert {href[1:] for href in internal} <= page.ids  # no dead anchor
+    assert internal.count("#sec-analysis") == 3  # contents, summary, comparison note
+    assert internal.count("#top") == 4  # three sections and the run information
+    assert "#sec-lpv" not in internal and "the LPV design is not part" in html_text
+    assert "σ<sub>k+1</sub>" in html_text and "_{" not in html_text
+    assert '<td class="verdict-misses">misses</td>' in html_text
+    md = (out / "report.md").read_text(encoding="utf-8")
+    assert '<a id="top"></a>' in md and md.count("[↑ back to top](#top)") == 3
+    assert "[the analysis](#sec-analysis)" in md and "(#sec-lpv)" not in md
+    assert "σₖ₊₁" in md
+
+
+def test_a_subset_keeps_the_order_drops_links_to_the_rest_and_names_bad_ids(
+    tmp_path, fake_sections
+):
+    report = _report(fake_sections, ("links", f"{fake_sections}:linking"))
+    part = report.subset(["links", "intro"])
+    assert part.section_ids == ("intro", "links") and part.context == report.context
+    assert "2 of the report's 3 sections" in part.description
+    out = tmp_path / "part"
+    part.build(out, verbose=False)
+    results = json.loads((out / "results.json").read_text(encoding="utf-8"))
+    assert list(results["sections"]) == ["intro", "links"]
+    page = _page(out / "index.html")
+    assert page.sections == ["intro", "links"]
+    assert "#sec-analysis" not in page.links
+    assert {href[1:] for href in page.links if href.startswith("#")} <= page.ids
+    with pytest.raises(InvalidOptionError, match="'lpv' is not a section of report 'demo'; "
+                                                 "choose from intro, analysis, links"):
+        report.subset(["intro", "lpv"])
+    with pytest.raises(InvalidOptionError, match="no section was named"):
+        report.subset([])
