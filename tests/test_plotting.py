@@ -82,10 +82,12 @@ def test_mu_plot_marks_unit_line_and_peaks():
     ax = fig.axes[0]
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     # the curve and the bound are named apart; the peaks are in the legend, not on the curves
-    assert labels == ["RS H∞: μ upper bound (peak 0.5 at 1 rad/s)", "RS H∞: μ lower bound",
+    assert labels == ["RS H∞: μ upper bound (peak 0.5 at 1 rad/s)",
                       "NP H∞: σ̄ (peak 0.8911 at 0.1 rad/s)",
-                      "RP H∞: μ upper bound (peak 1.758 at 3.16 rad/s)", "RP H∞: μ lower bound",
-                      "1 (limit)"]
+                      "RP H∞: μ upper bound (peak 1.758 at 3.16 rad/s)",
+                      "dashed: μ lower bound", "1 (limit)"]
+    dashed = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--" and len(ln.get_xdata())]
+    assert len(dashed) == 2  # RS and RP lower bounds; NP's σ̄ is exact
     assert len(ax.texts) == 0
     unit = next(ln for ln in ax.get_lines() if ln.get_label() == "1 (limit)")
     np.testing.assert_allclose(unit.get_ydata(), 1.0)
@@ -99,7 +101,9 @@ def test_mu_plot_compares_designs_per_kind():
     assert len(fig.axes) == 2
     assert fig.axes[1].get_title() == r"robust performance $\mu_{\Delta_e}(N)$"
     labels = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
-    assert labels[:2] == ["H∞: μ upper bound (peak 1.759 at 3.16 rad/s)", "H∞: μ lower bound"]
+    assert labels == ["H∞: μ upper bound (peak 1.759 at 3.16 rad/s)",
+                      "μ: μ upper bound (peak 0.9795 at 3.16 rad/s)", "dashed: μ lower bound",
+                      "1 (limit)"]
     one = plotting.mu_plot(designs, which=("rp",), title="RP of both designs")
     assert [ax.get_title() for ax in one.axes] == ["RP of both designs"]
     with pytest.raises(DimensionError, match="unknown kinds"):
@@ -259,8 +263,8 @@ def test_sigma_of_a_rank_one_system_keeps_the_round_off_singular_value_off_the_a
     fig = plotting.sigma(G, w)
     ax = fig.axes[0]
     top, second = ax.get_lines()
-    assert second.get_label() == "σ₂"
     lo, hi = ax.get_ylim()
+    assert second.get_label() == f"σ₂ (below {lo:.0f} dB)"
     peak = 20 * np.log10(2.0 / np.abs(1j * w + 1)).max()
     np.testing.assert_allclose(top.get_ydata().max(), peak, atol=1e-9)
     assert hi >= peak and lo > peak - 200.0  # the autoscale would have followed σ₂ to ≲ −300
@@ -274,12 +278,18 @@ def test_the_lower_bound_of_a_purely_real_mu_is_drawn_only_where_positive():
     lower = np.array([0.0, 0.2, 0.0, 0.3, 0.0])
     real = NS(omega=w, upper=np.full(5, 0.5), lower=lower,
               blocks=BlockStructure([("real", 1), ("real", 1)]))
-    fig = plotting.mu_plot(real, design="H∞")
-    drawn = next(ln for ln in fig.axes[0].get_lines() if "lower" in ln.get_label())
-    np.testing.assert_array_equal(np.isnan(drawn.get_ydata()), lower == 0.0)
-    assert "real Δ" in drawn.get_label()
+    lower[2] = 1e-4 * 0.5  # below 0.1 % of the peak: indistinguishable from 0, counted as 0
+
+    def dashed_and_legend(analysis):
+        ax = plotting.mu_plot(analysis, design="H∞").axes[0]
+        drawn = next(ln for ln in ax.get_lines() if ln.get_linestyle() == "--"
+                     and len(ln.get_xdata()))
+        return drawn.get_ydata(), [t.get_text() for t in ax.get_legend().get_texts()]
+
+    ydata, labels = dashed_and_legend(real)
+    np.testing.assert_array_equal(np.isnan(ydata), [True, False, True, False, True])
+    assert "dashed: μ lower bound (0 off the critical ω: real Δ)" in labels
     mixed = NS(**{**vars(real), "blocks": BlockStructure([("real", 1), ("complex", 1)])})
-    drawn = next(ln for ln in plotting.mu_plot(mixed).axes[0].get_lines()
-                 if "lower" in ln.get_label())
-    np.testing.assert_array_equal(drawn.get_ydata(), lower)  # a mixed problem's zeros are shown
-    assert drawn.get_label() == "μ lower bound"
+    ydata, labels = dashed_and_legend(mixed)
+    np.testing.assert_array_equal(ydata, lower)  # a mixed problem's zeros are shown
+    assert "dashed: μ lower bound" in labels

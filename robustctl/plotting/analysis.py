@@ -40,6 +40,8 @@ def _curve(result: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
 #: Legend note for the lower bound of a purely real μ problem, which is 0 at all but the critical
 #: frequencies: a real Δ makes ``det(I − MΔ)`` vanish only where the phase of M allows it.
 REAL_LOWER_NOTE = "0 off the critical ω: real Δ"
+#: Fraction of a curve's peak upper bound below which its lower bound counts as 0.
+REAL_LOWER_ZERO = 1e-3
 
 
 def _purely_real(result: Any) -> bool:
@@ -58,12 +60,14 @@ def _kinds(analysis: Any, which: Sequence[str]) -> list[tuple[str, Any]]:
 
 
 def _draw_mu(ax, result: Any, *, name: str, color: str, mark_peak: bool,
-             exact: str = "σ̄") -> None:
+             exact: str = "σ̄") -> str | None:
     """Upper bound solid, lower bound dashed; the peak marked, its value in the legend.
 
     The peak's value goes into the legend rather than beside the marker, where it would
-    overlap the other curves of a panel. A purely real problem's lower bound is drawn only
-    where it is positive (dashes with dots), and the legend says why it is missing elsewhere.
+    overlap the other curves of a panel. The lower bound gets no legend entry of its own (one
+    entry per panel says what dashes mean, :func:`_lower_legend`). A purely real problem's
+    lower bound is drawn only where it is positive (dashes with dots). Returns ``None`` when no
+    lower bound was drawn, ``"real"`` when it was drawn that way, else ``"drawn"``.
     """
     w, upper, lower = _curve(result)
     prefix = f"{name}: " if name else ""
@@ -76,14 +80,23 @@ def _draw_mu(ax, result: Any, *, name: str, color: str, mark_peak: bool,
         ax.plot([w_peak], [peak], marker="o", color=color, linestyle="none")
     ax.semilogx(w, upper, color=color, lw=1.6, label=label)
     if lower is None:
+        return None
+    # below 0.1 % of the peak a value cannot be told from 0 on the linear μ axis
+    zero = lower <= REAL_LOWER_ZERO * float(np.nanmax(upper))
+    if _purely_real(result) and np.any(zero & (upper > 0.0)):
+        ax.semilogx(w, np.where(zero, np.nan, lower), color=color, lw=1.0, linestyle="--",
+                    marker=".", markersize=3.0)
+        return "real"
+    ax.semilogx(w, lower, color=color, lw=1.0, linestyle="--")
+    return "drawn"
+
+
+def _lower_legend(ax, drawn: Sequence[str | None]) -> None:
+    """One legend entry for the dashed lower bounds of a panel (with the real-μ note)."""
+    if not any(drawn):
         return
-    lower_label = f"{prefix}μ lower bound"
-    style: dict[str, Any] = {"linestyle": "--"}
-    if _purely_real(result) and np.any((lower <= 0.0) & (upper > 0.0)):
-        lower = np.where(lower > 0.0, lower, np.nan)
-        lower_label += f" ({REAL_LOWER_NOTE})"
-        style = {"linestyle": "--", "marker": ".", "markersize": 3.0}
-    ax.semilogx(w, lower, color=color, lw=1.0, label=lower_label, **style)
+    note = f" ({REAL_LOWER_NOTE})" if "real" in drawn else ""
+    ax.plot([], [], color="0.35", lw=1.0, linestyle="--", label=f"dashed: μ lower bound{note}")
 
 
 def _unit_line(ax) -> None:
@@ -102,7 +115,8 @@ def mu_plot(
     """μ upper (solid) and lower (dashed) bounds against frequency, the unit line, peaks marked.
 
     Legends name the curve (``"RP H∞: μ upper bound"``, with a mapping of designs
-    ``"<design>: μ upper bound"``) and carry each marked peak's value and frequency.
+    ``"<design>: μ upper bound"``) and carry each marked peak's value and frequency; one entry
+    per panel explains the dashed lower bounds.
 
     Parameters
     ----------
@@ -137,9 +151,12 @@ def mu_plot(
         return _mu_designs(analysis, which, title, mark_peaks)
     fig, axes = new_figure()
     ax = axes[0, 0]
+    drawn: list[str | None] = []
     for kind, result in _kinds(analysis, which):
         name = f"{_KIND_SHORT[kind]} {design}".strip() if kind in _KIND_SHORT else design
-        _draw_mu(ax, result, name=name, color=ROLE_COLORS.get(kind, "C0"), mark_peak=mark_peaks)
+        drawn.append(_draw_mu(ax, result, name=name, color=ROLE_COLORS.get(kind, "C0"),
+                              mark_peak=mark_peaks))
+    _lower_legend(ax, drawn)
     _unit_line(ax)
     ax.margins(y=0.12)  # head room for the peak labels
     finish(ax, xlabel=FREQ_LABEL, ylabel="μ, σ̄", title=title, logx=True)
@@ -152,9 +169,12 @@ def _mu_designs(analyses: Mapping[str, Any], which: Sequence[str], title: str,
     single = len(which) == 1  # one panel: the figure title (if any) replaces the kind's title
     for row, kind in enumerate(which):
         ax = axes[row, 0]
+        drawn: list[str | None] = []
         for k, (design, analysis) in enumerate(analyses.items()):
             result = getattr(analysis, kind)
-            _draw_mu(ax, result, name=str(design), color=f"C{k}", mark_peak=mark_peaks)
+            drawn.append(_draw_mu(ax, result, name=str(design), color=f"C{k}",
+                                  mark_peak=mark_peaks))
+        _lower_legend(ax, drawn)
         _unit_line(ax)
         ax.margins(y=0.12)
         head = (title or _KIND_TITLES[kind]) if single else _KIND_TITLES[kind]

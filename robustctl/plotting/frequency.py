@@ -149,8 +149,13 @@ def sigma(
         for k in range(1, sv.shape[1]):
             ax.semilogx(wk, db(sv[:, k]), color=line.get_color(), linestyle="--",
                         label=f"σ{subscript(k + 1)} {label}".strip() if k == 1 else None)
-    finish(ax, xlabel=FREQ_LABEL, ylabel="Singular values [dB]", title=title, logx=True)
     set_db_limits(ax)
+    bottom = ax.get_ylim()[0]
+    for line in ax.get_lines():  # say so in the legend when a named curve is all off the axis
+        ydata = np.asarray(line.get_ydata(), dtype=float)
+        if not line.get_label().startswith("_") and not np.any(ydata >= bottom):
+            line.set_label(f"{line.get_label()} (below {bottom:.0f} dB)")
+    finish(ax, xlabel=FREQ_LABEL, ylabel="Singular values [dB]", title=title, logx=True)
     return fig
 
 

@@ -69,8 +69,10 @@ def _degradation_figure(curves: dict) -> Figure:
     fig = Figure(figsize=(7.0, 4.2), layout="constrained")
     ax = fig.add_subplot()
     for k, (label, c) in enumerate(curves.items()):
-        ax.plot(c.levels, c.upper, "o-", color=f"C{k}", label=f"{label} controller (upper)")
-        ax.plot(c.levels, c.lower, "v--", color=f"C{k}", label=f"{label} controller (lower)")
+        ax.plot(c.levels, c.upper, "o-", color=f"C{k}",
+                label=f"{label} controller: guaranteed (μ upper bound)")
+        ax.plot(c.levels, c.lower, "v--", color=f"C{k}",
+                label=f"{label} controller: reached by a perturbation")
     ax.axhline(1.0, color="0.4", lw=1.0, linestyle=":", label="1 (performance limit)")
     ax.axvline(1.0, color="0.6", lw=1.0, linestyle="--", label="modelled uncertainty")
     ax.set_xlabel("Uncertainty level α (fraction of the modelled set) [-]")
