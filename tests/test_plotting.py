@@ -264,7 +264,7 @@ def test_sigma_of_a_rank_one_system_keeps_the_round_off_singular_value_off_the_a
     ax = fig.axes[0]
     top, second = ax.get_lines()
     lo, hi = ax.get_ylim()
-    assert second.get_label() == f"σ₂ (below {lo:.0f} dB)"
+    assert second.get_label() == f"σ₂: below −{-lo:.0f} dB"
     peak = 20 * np.log10(2.0 / np.abs(1j * w + 1)).max()
     np.testing.assert_allclose(top.get_ydata().max(), peak, atol=1e-9)
     assert hi >= peak and lo > peak - 200.0  # the autoscale would have followed σ₂ to ≲ −300

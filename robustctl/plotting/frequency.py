@@ -154,7 +154,7 @@ def sigma(
     for line in ax.get_lines():  # say so in the legend when a named curve is all off the axis
         ydata = np.asarray(line.get_ydata(), dtype=float)
         if not line.get_label().startswith("_") and not np.any(ydata >= bottom):
-            line.set_label(f"{line.get_label()} (below {bottom:.0f} dB)")
+            line.set_label(f"{line.get_label()}: below {bottom:.0f} dB".replace("-", "−"))
     finish(ax, xlabel=FREQ_LABEL, ylabel="Singular values [dB]", title=title, logx=True)
     return fig
 
