@@ -45,3 +45,35 @@ def test_markup_renders_math_but_not_in_code_or_urls():
     assert "<pre><code>sigma_{k+1}</code></pre>" in html
     assert "<td>μ<sub>RS</sub></td>" in html
     assert "_{" not in markdown_to_html("σ_{k+1} ≤ ‖K − K_r‖∞ ≤ Σ σ_i")
+
+
+def test_figure_texts_are_drawn_with_mathtext_and_fall_back_to_plain(tmp_path):
+    from matplotlib.figure import Figure
+
+    from robustctl.report import SectionResult
+    from robustctl.report._common import save_figures
+    from robustctl.report._math import figure_math, math_to_mathtext, plain_again
+
+    assert math_to_mathtext("θ_L [rad], σ_{k+1}, fig4_16") == "θ$_{L}$ [rad], σ$_{k+1}$, fig4_16"
+    assert math_to_mathtext("$x_1$ already mathtext") == "$x_1$ already mathtext"
+
+    def figure(title):
+        fig = Figure(figsize=(3, 2))
+        ax = fig.add_subplot()
+        ax.plot([0, 1], [0, 1], label="K_s → ∞")
+        ax.set(title=title, ylabel="plain")
+        ax.legend()
+        return fig
+
+    good = figure("θ_L [rad]")
+    changed = figure_math(good)
+    assert sorted(plain for _, plain in changed) == ["K_s → ∞", "θ_L [rad]"]
+    assert good.axes[0].get_title() == "θ$_{L}$ [rad]"
+    plain_again(changed)
+    assert good.axes[0].get_title() == "θ_L [rad]"
+    # a rewrite mathtext cannot parse (an unknown command) must not break the figure
+    bad = figure(r"x_{\nosuchsymbol}")
+    result = SectionResult("t", "", figures={"good": figure("θ_L"), "bad": bad})
+    assert save_figures(result, tmp_path) == ["good.png", "bad.png"]
+    assert bad.axes[0].get_title() == r"x_{\nosuchsymbol}"
+    assert (tmp_path / "bad.png").stat().st_size > 500

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import RobustCtlError
+from ._math import figure_math, plain_again
 from .section import DEFAULT_TOLERANCE, Comparison, SectionResult
 
 __all__ = [
@@ -109,14 +110,20 @@ def check_section_result(result: Any, section_id: str) -> SectionResult:
 def save_figures(result: SectionResult, folder: Path, *, prefix: str = "") -> list[str]:
     """Write every figure of ``result`` as ``folder/<prefix><stem>.png``; return the file names.
 
-    Figures are closed in pyplot (if pyplot manages them) once written, so a long report does not
-    accumulate open figures.
+    Plain-text sub/superscripts in the figures' texts (``θ_L``) are drawn as such
+    (:func:`~robustctl.report._math.figure_math`). Figures are closed in pyplot (if pyplot
+    manages them) once written, so a long report does not accumulate open figures.
     """
     folder.mkdir(parents=True, exist_ok=True)
     names = []
     for stem, fig in result.figures.items():
         name = f"{prefix}{stem}.png"
-        fig.savefig(folder / name, format="png", dpi=FIGURE_DPI)
+        changed = figure_math(fig)
+        try:
+            fig.savefig(folder / name, format="png", dpi=FIGURE_DPI)
+        except ValueError:  # mathtext could not parse a rewritten text: draw them all plain
+            plain_again(changed)
+            fig.savefig(folder / name, format="png", dpi=FIGURE_DPI)
         _release(fig)
         names.append(name)
     return names

@@ -5,6 +5,8 @@ Summaries write math the way one types it in plain text: ``σ_{k+1}``, ``μ_RP``
 has no math without a script from the network) the braced forms become Unicode sub/superscript
 characters where every character has one, and ``<sub>``/``<sup>`` otherwise.
 
+In figures, matplotlib's own mathtext renders them (``θ_L`` → ``θ$_{L}$``), also offline.
+
 An unbraced subscript is recognised only after a single-letter base that does not continue a
 word (``μ_RP``, ``K_D``, ``e_p``), so identifiers such as ``robust_hinf`` or ``fig4_16`` are
 left alone.
@@ -13,8 +15,9 @@ left alone.
 from __future__ import annotations
 
 import re
+from typing import Any
 
-__all__ = ["math_to_html", "math_to_unicode"]
+__all__ = ["figure_math", "math_to_html", "math_to_mathtext", "math_to_unicode", "plain_again"]
 
 # base: one letter not preceded by a letter, digit or "_" (combining marks such as σ̄'s allowed)
 _BASE = r"(?<![\w])([^\W\d_]\u0304?)"
@@ -65,3 +68,46 @@ def math_to_unicode(text: str) -> str:
     """
     text = _SUB_BRACED.sub(lambda m: m[1] + _unicode(m[2], _SUBSCRIPTS, "sub"), text)
     return _SUP_BRACED.sub(lambda m: _unicode(m[1], _SUPERSCRIPTS, "sup"), text)
+
+
+def math_to_mathtext(text: str) -> str:
+    """Rewrite the sub/superscripts of figure text as matplotlib mathtext.
+
+    Text that already holds a ``$`` is mathtext (or a currency) and is left alone.
+
+    Examples
+    --------
+    >>> math_to_mathtext("θ_L [rad], K_s → ∞, σ_{k+1}, R^-1, robust_hinf")
+    'θ$_{L}$ [rad], K$_{s}$ → ∞, σ$_{k+1}$, R$^{-1}$, robust_hinf'
+    """
+    if "$" in text:
+        return text
+    text = _SUB_BRACED.sub(r"\1$_{\2}$", text)
+    text = _SUB_PLAIN.sub(r"\1$_{\2}$", text)
+    text = _SUP_BRACED.sub(r"$^{\1}$", text)
+    text = _SUP_PAREN.sub(r"$^{\1}$", text)
+    return _SUP_PLAIN.sub(r"$^{\1}$", text)
+
+
+def figure_math(fig) -> list[tuple[Any, str]]:
+    """Render the plain-text sub/superscripts of every text of a matplotlib Figure (in place).
+
+    Returns the changed texts with their plain form, so that a caller can put them back
+    (:func:`plain_again`) should mathtext fail to parse one when the figure is drawn.
+    """
+    from matplotlib.text import Text
+
+    changed = []
+    for artist in fig.findobj(Text):
+        plain = artist.get_text()
+        rendered = math_to_mathtext(plain)
+        if rendered != plain:
+            artist.set_text(rendered)
+            changed.append((artist, plain))
+    return changed
+
+
+def plain_again(changed: list[tuple[Any, str]]) -> None:
+    """Undo :func:`figure_math`."""
+    for artist, plain in changed:
+        artist.set_text(plain)
