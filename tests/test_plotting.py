@@ -81,12 +81,16 @@ def test_mu_plot_marks_unit_line_and_peaks():
     fig = plotting.mu_plot(analysis, design="H∞")
     ax = fig.axes[0]
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert labels == ["RS H∞ upper", "RS H∞ lower", "NP H∞", "RP H∞ upper", "RP H∞ lower",
-                      "1 (limit)"]
+    # the curve and the bound are named apart; the peaks are in the legend, not on the curves
+    assert labels == ["RS H∞: μ upper bound (peak 0.5 at 1 rad/s)",
+                      "NP H∞: σ̄ (peak 0.8911 at 0.1 rad/s)",
+                      "RP H∞: μ upper bound (peak 1.758 at 3.16 rad/s)",
+                      "dashed: μ lower bound", "1 (limit)"]
+    dashed = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--" and len(ln.get_xdata())]
+    assert len(dashed) == 2  # RS and RP lower bounds; NP's σ̄ is exact
+    assert len(ax.texts) == 0
     unit = next(ln for ln in ax.get_lines() if ln.get_label() == "1 (limit)")
     np.testing.assert_allclose(unit.get_ydata(), 1.0)
-    notes = [t.get_text() for t in ax.texts]
-    assert "1.758 at 3.16 rad/s" in notes and "0.5 at 1 rad/s" in notes
 
 
 def test_mu_plot_compares_designs_per_kind():
@@ -95,7 +99,11 @@ def test_mu_plot_compares_designs_per_kind():
                "μ": NS(rs=_mu(w, 0.5, 1), np=_mu(w, 0.8, 1), rp=_mu(w, 0.98, 3))}
     fig = plotting.mu_plot(designs, which=("rs", "rp"))
     assert len(fig.axes) == 2
-    assert fig.axes[1].get_title() == "robust performance μ_Δe(N)"
+    assert fig.axes[1].get_title() == r"robust performance $\mu_{\Delta_e}(N)$"
+    labels = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
+    assert labels == ["H∞: μ upper bound (peak 1.759 at 3.16 rad/s)",
+                      "μ: μ upper bound (peak 0.9795 at 3.16 rad/s)", "dashed: μ lower bound",
+                      "1 (limit)"]
     one = plotting.mu_plot(designs, which=("rp",), title="RP of both designs")
     assert [ax.get_title() for ax in one.axes] == ["RP of both designs"]
     with pytest.raises(DimensionError, match="unknown kinds"):
@@ -233,3 +241,55 @@ def test_plotting_imports_no_other_helper_module_and_opens_no_pyplot_figure():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          env={**os.environ, "MPLBACKEND": "Agg", "OPENBLAS_NUM_THREADS": "1"})
     assert out.stdout.split() == ["[]", "[]"]
+
+
+def test_db_limits_cut_the_axis_a_dynamic_range_below_the_top():
+    from robustctl.plotting._style import DB_RANGE, db_limits
+
+    # curves from +35 to −90 dB plus round-off noise at −280…−350 dB: the noise is cut
+    lo, hi = db_limits([[35.0, 0.0, -90.0], [-350.0, -280.0, -np.inf]], pad=0.0)
+    assert (lo, hi) == (35.0 - DB_RANGE, 35.0)
+    # within the range the data's own extent is kept, padded by 5 % of the span at both ends
+    lo, hi = db_limits([[10.0, -20.0]])
+    assert (lo, hi) == pytest.approx((-21.5, 11.5))
+    assert db_limits([[np.nan, -np.inf]]) is None
+    assert db_limits([[3.0, 3.0]], pad=0.0) == (3.0, 3.0)
+
+
+def test_sigma_of_a_rank_one_system_keeps_the_round_off_singular_value_off_the_axis():
+    # [[G, G], [G, G]] with G = 1/(s+1) has σ̄ = 2|G| and σ₂ = 0 exactly: numerically round-off
+    G = control.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0]], [[0.0, 0.0], [0.0, 0.0]])
+    w = np.logspace(-2, 3, 60)
+    fig = plotting.sigma(G, w)
+    ax = fig.axes[0]
+    top, second = ax.get_lines()
+    lo, hi = ax.get_ylim()
+    assert second.get_label() == f"σ₂: below −{-lo:.0f} dB"
+    peak = 20 * np.log10(2.0 / np.abs(1j * w + 1)).max()
+    np.testing.assert_allclose(top.get_ydata().max(), peak, atol=1e-9)
+    assert hi >= peak and lo > peak - 200.0  # the autoscale would have followed σ₂ to ≲ −300
+    assert np.all(second.get_ydata() < lo)
+
+
+def test_the_lower_bound_of_a_purely_real_mu_is_drawn_only_where_positive():
+    from robustctl.uncertain import BlockStructure
+
+    w = np.logspace(-1, 1, 5)
+    lower = np.array([0.0, 0.2, 0.0, 0.3, 0.0])
+    real = NS(omega=w, upper=np.full(5, 0.5), lower=lower,
+              blocks=BlockStructure([("real", 1), ("real", 1)]))
+    lower[2] = 1e-4 * 0.5  # below 0.1 % of the peak: indistinguishable from 0, counted as 0
+
+    def dashed_and_legend(analysis):
+        ax = plotting.mu_plot(analysis, design="H∞").axes[0]
+        drawn = next(ln for ln in ax.get_lines() if ln.get_linestyle() == "--"
+                     and len(ln.get_xdata()))
+        return drawn.get_ydata(), [t.get_text() for t in ax.get_legend().get_texts()]
+
+    ydata, labels = dashed_and_legend(real)
+    np.testing.assert_array_equal(np.isnan(ydata), [True, False, True, False, True])
+    assert "dashed: μ lower bound (0 off the critical ω: real Δ)" in labels
+    mixed = NS(**{**vars(real), "blocks": BlockStructure([("real", 1), ("complex", 1)])})
+    ydata, labels = dashed_and_legend(mixed)
+    np.testing.assert_array_equal(ydata, lower)  # a mixed problem's zeros are shown
+    assert "dashed: μ lower bound" in labels
