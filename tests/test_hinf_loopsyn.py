@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import robustctl as rc
-from robustctl.errors import AssumptionError, DimensionError
+from robustctl.errors import AssumptionError, DimensionError, SolverError
 
 OMEGA = np.logspace(-3, 3, 121)
 
@@ -42,6 +42,64 @@ def test_what_cannot_be_shaped_exactly_is_refused():
         rc.loopsyn(ct.tf([1.0], [1.0, 1.0, 1.0]), ct.tf([1.0], [1.0, 0.0]))
     with pytest.raises(AssumptionError, match="right half-plane"):
         rc.loopsyn(ct.tf([-1.0, 1.0], [1.0, 2.0, 1.0]), ct.tf([1.0], [1.0, 0.0, 0.0]))
-    with pytest.raises(DimensionError, match="SISO"):
+    with pytest.raises(DimensionError, match="square"):
         rc.loopsyn(ct.tf([[[1.0]], [[1.0]]], [[[1.0, 1.0]], [[1.0, 2.0]]]),
                    ct.tf([1.0], [1.0, 0.0]))
+    with pytest.raises(DimensionError, match="SISO target"):
+        rc.loopsyn(ct.tf([1.0], [1.0, 1.0]), ct.tf([[[1.0], [0.0]], [[0.0], [1.0]]],
+                                                   [[[1.0], [1.0]], [[1.0], [1.0]]]))
+    with pytest.raises(DimensionError, match="fit_tol"):
+        rc.loopsyn(ct.tf([1.0], [1.0, 1.0]), ct.tf([1.0], [1.0, 0.0]), fit_tol=0.0)
+
+
+def _sigma(sys, omega):
+    return np.linalg.svd(np.moveaxis(ct.ss(sys)(1j * omega), 2, 0), compute_uv=False)
+
+
+# a coupled 2×2 plant with different time constants (minimum phase: its transmission zeros
+# are in the left half-plane) and the target 2/s rolling off at 100 rad/s
+G2 = ct.tf([[[1.0], [0.5]], [[0.3], [2.0]]], [[[1.0, 1.0], [1.0, 2.0]], [[1.0, 4.0], [1.0, 3.0]]])
+GD2 = ct.tf([2.0], [1.0, 0.0]) * ct.tf([1.0], [0.01, 1.0])
+
+
+def test_mimo_shape_is_fitted_and_the_loop_is_stable():
+    r = rc.loopsyn(G2, GD2, fit_tol=0.05)
+    assert 0 < r.fit_error <= 0.05
+    # the shaped plant's singular values follow |Gd| within the fit error, on a grid that is
+    # not the fitting grid
+    sv = _sigma(ct.ss(G2) * r.W, OMEGA) / _mag(GD2)[:, None]
+    assert np.all(sv >= 1 - 0.05) and np.all(sv <= 1 + 0.05)
+    # W is stable apart from Gd's integrator, kept exactly
+    pw = ct.poles(r.W)
+    assert np.sum(np.abs(pw) < 1e-9) == 2 and np.all(pw[np.abs(pw) >= 1e-9].real < 0)
+    cl = ct.feedback(ct.ss(G2) * r.K, np.eye(2))
+    assert np.max(ct.poles(cl).real) < 0
+    assert r.gamma >= r.ncf.gamma_min * (1 - 1e-9) and r.gamma < 3
+    # the Glover–McFarlane loop keeps its gain near the target at low frequency
+    low = _mag(GD2) >= 10
+    loop = _sigma(ct.ss(G2) * r.K, OMEGA)[low] / _mag(GD2)[low][:, None]
+    assert np.all(loop <= 2 * r.gamma) and np.all(loop >= 1 / (2 * r.gamma))
+    assert "fitted to" in str(r)
+
+
+def test_a_tighter_fit_needs_no_fewer_poles_and_meets_its_tolerance():
+    loose, tight = rc.loopsyn(G2, GD2, fit_tol=0.05), rc.loopsyn(G2, GD2, fit_tol=1e-3)
+    assert tight.fit_error <= 1e-3 and tight.W.nstates >= loose.W.nstates
+
+
+def test_mimo_plants_that_cannot_be_shaped_are_refused():
+    # Skogestad & Postlethwaite 2005, Example 4.11: G = 1/(s+2)·[[s−1, 4], [4.5, 2(s−1)]] has a
+    # transmission zero at s = 4
+    s = ct.tf("s")
+    G = ct.ss(ct.tf([[[1.0, -1.0], [4.0]], [[4.5], [2.0, -2.0]]],
+                    [[[1.0, 2.0], [1.0, 2.0]], [[1.0, 2.0], [1.0, 2.0]]]))
+    assert np.isclose(np.max(ct.zeros(G).real), 4.0)
+    with pytest.raises(AssumptionError, match="right half-plane"):
+        rc.loopsyn(G, 1 / s)
+    # relative degree 2 in every loop against a first-order target: W would be improper
+    G3 = ct.tf([[[1.0], [0.0]], [[0.0], [1.0]]],
+               [[[1.0, 2.0, 1.0], [1.0]], [[1.0], [1.0, 3.0, 2.0]]])
+    with pytest.raises(AssumptionError, match="improper"):
+        rc.loopsyn(G3, 1 / s)
+    with pytest.raises(SolverError, match="fit_tol"):
+        rc.loopsyn(G2, GD2, fit_tol=1e-9, max_order=1)
