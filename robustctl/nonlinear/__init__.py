@@ -2,8 +2,9 @@
 
 Controllers with one ``torque(t, q, qd, ref)`` interface (PD-gravity, computed torque, the
 sliding-mode family, Slotine–Li adaptive and adaptive sliding mode), the linear-in-parameters
-regressor derived from and checked against the core, joint references, a flexible joint servo
-and a closed-loop simulator.
+regressor derived from and checked against the core, joint references, flexible joint servos (with
+and without the current loop), linear joint controllers wrapped as laws, and a closed-loop
+simulator.
 
 >>> from robustctl.nonlinear import Regressor
 >>> from robustctl.robot import presets
@@ -13,18 +14,25 @@ and a closed-loop simulator.
 
 from __future__ import annotations
 
-from .actuator import JointServo
+from .actuator import CurrentLoopServo, JointServo
 from .controllers import (
     AdaptiveSlidingMode,
     BoundedSlidingMode,
     ComputedTorque,
     Controller,
+    JointPD,
     PDGravity,
     SlidingMode,
     SlidingModeCT,
     SlotineLi,
     ZeroTorque,
     switch,
+)
+from .linear_joint import (
+    LinearJointController,
+    LinearPrediction,
+    ScheduledJointController,
+    linear_prediction,
 )
 from .regressor import (
     PARAMETER_NAMES,
@@ -51,12 +59,17 @@ __all__ = [
     "BoundedSlidingMode",
     "ComputedTorque",
     "Controller",
+    "CurrentLoopServo",
+    "JointPD",
     "JointServo",
+    "LinearJointController",
+    "LinearPrediction",
     "ModelError",
     "PDGravity",
     "RefPoint",
     "Reference",
     "Regressor",
+    "ScheduledJointController",
     "SimulationResult",
     "SlidingMode",
     "SlidingModeCT",
@@ -66,6 +79,7 @@ __all__ = [
     "constant",
     "filtered_step",
     "inertial_parameters",
+    "linear_prediction",
     "quintic",
     "regressor",
     "regressor_by_probing",

@@ -24,7 +24,8 @@ from .regressor import Regressor
 from .trajectories import RefPoint
 
 __all__ = ["AdaptiveSlidingMode", "BoundedSlidingMode", "ComputedTorque", "Controller",
-           "PDGravity", "SlidingMode", "SlidingModeCT", "SlotineLi", "ZeroTorque", "switch"]
+           "JointPD", "PDGravity", "SlidingMode", "SlidingModeCT", "SlotineLi", "ZeroTorque",
+           "switch"]
 
 Switching = Literal["sgn", "sat"]
 
@@ -126,6 +127,39 @@ class PDGravity(Controller):
         z = qb - np.asarray(target, dtype=float)
         return 0.5 * np.sum(self.kp * z * z, axis=1) + 0.5 * np.einsum(
             "ni,nij,nj->n", qdb, M, qdb)
+
+
+@dataclass(frozen=True, eq=False)
+class JointPD(Controller):
+    """τ = K e + L ė + τ_0: independent joint PD with a constant feedforward torque τ_0.
+
+    No model call: for a robot whose gravity torque is constant (the SCARA's vertical axes, where
+    G(q) is the weight on the prismatic joint) ``bias = robot.gravity_torque(q)`` makes it
+    PD-gravity at a fraction of the cost.
+
+    Examples
+    --------
+    >>> from robustctl.nonlinear import constant
+    >>> pd = JointPD(kp=[10.0, 5.0], kd=[1.0, 1.0], bias=[0.0, 2.0])
+    >>> pd.torque(0.0, [0.0, 0.0], [0.0, 0.0], constant([1.0, 1.0])(0.0)).tolist()
+    [10.0, 7.0]
+    """
+
+    kp: np.ndarray
+    kd: np.ndarray
+    bias: np.ndarray
+
+    def __post_init__(self) -> None:
+        n = np.size(self.kp)
+        object.__setattr__(self, "kp", _gains(self.kp, n, "kp"))
+        object.__setattr__(self, "kd", _gains(self.kd, n, "kd"))
+        b = np.asarray(self.bias, dtype=float)
+        if b.shape != (n,) or not np.all(np.isfinite(b)):
+            raise DimensionError(f"bias must be finite with {n} entries, got {b.tolist()}")
+        object.__setattr__(self, "bias", b)
+
+    def _torque(self, q, qd, ref, state):
+        return self.kp * (ref.q - q) + self.kd * (ref.qd - qd) + self.bias
 
 
 @dataclass(frozen=True, eq=False)

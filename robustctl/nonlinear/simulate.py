@@ -21,7 +21,7 @@ from scipy.integrate import solve_ivp
 from ..errors import DimensionError, InvalidOptionError, SolverError
 from ..robot import Robot
 from . import _kernel
-from .actuator import JointServo
+from .actuator import CurrentLoopServo, JointServo
 from .controllers import Controller
 from .trajectories import Reference, RefPoint
 
@@ -172,7 +172,7 @@ def simulate(
     *,
     q0=None,
     qd0=None,
-    actuator: JointServo | None = None,
+    actuator: JointServo | CurrentLoopServo | None = None,
     disturbance: Callable[[float, np.ndarray, np.ndarray], np.ndarray] | None = None,
     model_error: ModelError | None = None,
     tau_max=None,
@@ -196,8 +196,9 @@ def simulate(
     t_span : (float, float)
     q0, qd0 : array_like (n,), optional
         Initial state (default: the reference at t0).
-    actuator : JointServo, optional
-        Flexible servo dynamics between command and link (makes the system stiff).
+    actuator : JointServo or CurrentLoopServo, optional
+        Flexible servo dynamics between command and link (makes the system stiff); with a
+        CurrentLoopServo the controller's command on its joints is the current reference [A].
     disturbance : callable, optional
         ``disturbance(t, q, qd) -> (n,)`` torque added on the links (τ_d of thesis Eq. 138).
     model_error : ModelError, optional

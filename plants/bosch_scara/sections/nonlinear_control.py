@@ -6,7 +6,10 @@ bounded model (§5.2.6, Figs. 5.13-5.17) and on computed torque (§5.2.7, Figs. 
 Slotine–Li adaptive and adaptive sliding mode control (§5.2.8-5.2.10, Figs. 5.22-5.25), on the
 planar RR/RT arms and the SCARA (RRT) of :mod:`robustctl.robot.presets`, simulated with
 :func:`robustctl.nonlinear.simulate`. The plants carry a 10 % mass error against the controllers'
-models wherever the law claims robustness or adaptation.
+models wherever the law claims robustness or adaptation. Last, the chapter-4 joint-1 controllers
+(H∞, μ, reduced μ, LPV) closed around the nonlinear Bosch SCARA with the joint-1 servo while
+joint 2 sweeps [0, π/2] (:mod:`plants.bosch_scara.joint_designs_on_robot`), beside their linear
+predictions.
 """
 
 from __future__ import annotations
@@ -38,6 +41,8 @@ from robustctl.nonlinear import (
 from robustctl.report.section import Comparison, SectionResult, section_logger
 from robustctl.robot import presets
 
+from .. import joint_designs_on_robot as ch4
+from ..designs import Designs, lpv_box_plants, thesis_reduced_controller
 from ..servo import joint_servos
 
 __all__ = ["run"]
@@ -209,6 +214,91 @@ def _flexible(T, opts) -> tuple:
     return {"bosch_scara_flexible_servos": fig}, nums
 
 
+#: shrink factor of the LPV design box (the first of the lpv section's scan; its full box gives
+#: γ ≈ 2e4 and currents of kA on the frozen loops)
+LPV_SCALE = 0.5
+
+
+def _cached_mu(study: Designs, quick: bool):
+    """The μ controller if this build has designed it already (no D-K run in quick mode)."""
+    if not quick:
+        return study.mu(quick=False)
+    # Designs keeps its results under ("mu", quick); peeking avoids starting a D-K iteration
+    return study._kept.get(("mu", True))
+
+
+def _chapter4_controllers(study: Designs, quick: bool, verbose: bool) -> tuple[dict, list]:
+    from robustctl.lpv import lpv_hinfsyn
+    from robustctl.reduction import balanced_truncation
+
+    ctrls = {"H∞ (§4.6.2)": study.robust_hinf().K}
+    skipped = []
+    mu = _cached_mu(study, quick)
+    if mu is None:
+        skipped.append("μ and reduced μ (quick mode without a cached D-K design)")
+    else:
+        ctrls[f"μ, order {mu.K.nstates} (§4.6.3)"] = mu.K
+        ctrls["μ reduced to order 4 (balanced truncation)"] = balanced_truncation(mu.K, 4).reduced
+    if quick:
+        skipped.append("printed reduced controller and LPV (full mode only)")
+    else:
+        ctrls["reduced, printed in §4.6.5"] = thesis_reduced_controller()
+        _log(verbose, f"LPV design on the box shrunk to {LPV_SCALE:g}")
+        ctrls[f"LPV (§4.6.6, box × {LPV_SCALE:g})"] = lpv_hinfsyn(
+            lpv_box_plants(LPV_SCALE)[1], 1, 1, verbose=False)
+    return ctrls, skipped
+
+
+def _chapter4_figure(runs: dict) -> Figure:
+    fig = Figure(figsize=(9.0, 6.0), layout="constrained")
+    ax = fig.subplots(2, 1, sharex=True)
+    for i, (lab, run) in enumerate(runs.items()):
+        c = f"C{i}"
+        ax[0].plot(run.t, run.e, color=c, label=f"{lab}: nonlinear")
+        lin = run.linear["θ2 = π/2"]
+        ax[0].plot(lin.t, lin.error, color=c, ls="--", lw=0.8)
+        ax[1].plot(run.t, run.u, color=c)
+        ax[1].plot(lin.t, lin.u, color=c, ls="--", lw=0.8)
+    ax[0].set_ylabel("e1 = r − θ_L1 [rad]")
+    ax[1].set_ylabel("u [A]")
+    ax[1].set_xlabel("t [s]")
+    for a in ax:
+        a.grid(True, alpha=0.3)
+    ax[0].legend(fontsize=7)
+    fig.suptitle("Chapter-4 joint-1 controllers on the nonlinear SCARA, unit step while θ2: "
+                 "0 → π/2 (solid); linear loop frozen at θ2 = π/2 (dashed)")
+    return fig
+
+
+def _chapter4(study: Designs, quick: bool, verbose: bool) -> tuple:
+    ctrls, skipped = _chapter4_controllers(study, quick, verbose)
+    T = 1.5 if quick else 3.0
+    runs, nums = {}, {}
+    for lab, K in ctrls.items():
+        _log(verbose, f"chapter-4 controller on the robot: {lab}")
+        runs[lab] = ch4.run_controller(K, t_final=T, n_points=151 if quick else 301,
+                                       rtol=1e-3, atol=1e-6)
+        nums[lab] = runs[lab].metrics()
+    nums["t_final"], nums["skipped"] = T, skipped
+    nums["sweep_time"], nums["spiral_speed"] = ch4.SWEEP_TIME, ch4.spiral_speed()
+    return {"chapter4_on_nonlinear_robot": _chapter4_figure(runs)}, nums
+
+
+def _chapter4_table(nums: dict) -> str:
+    lines = ["| controller | run | RMS e1 | peak e1 | final e1 | peak u [A] | bounded, not growing "
+             "|", "|---|---|---|---|---|---|---|"]
+    for lab, m in nums.items():
+        if not isinstance(m, dict):
+            continue
+        for kind, v in m.items():
+            stable = "yes" if v["bounded_not_growing"] else "no"
+            if "poles_stable" in v:
+                stable += f" (poles {'stable' if v['poles_stable'] else 'unstable'})"
+            lines.append(f"| {lab} | {kind} | {v['rms_error']:.3g} | {v['peak_error']:.3g} | "
+                         f"{v['final_error']:.3g} | {v['peak_u']:.3g} | {stable} |")
+    return "\n".join(lines)
+
+
 def _table(nums: dict, keys=("rms_error", "peak_error", "peak_torque",
                              "chattering_per_s")) -> str:
     head = "| run | " + " | ".join(k.replace("_", " ") for k in keys) + " |"
@@ -226,9 +316,15 @@ def _within(nums: dict, bound: float) -> str:
     return ", ".join(ok) if ok else "none"
 
 
-def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
-    """Run the chapter-5 experiments (quick: 0.3 s runs, loose tolerances, no sgn run)."""
+def run(*, quick: bool = False, verbose: bool = True,
+        context: Designs | None = None) -> SectionResult:
+    """Run the chapter-5 experiments (quick: 0.3 s runs, loose tolerances, no sgn run).
+
+    ``context``: the build's :class:`~plants.bosch_scara.designs.Designs` (default: a new one),
+    whose H∞ and μ controllers the chapter-4 experiment closes around the robot.
+    """
     t0 = time.perf_counter()
+    study = Designs() if context is None else context
     # quick: 0.3 s runs and no sgn run (its step size follows the chattering)
     T, sgn_T = (0.3, None) if quick else (1.5, 0.2)
     opts = {"rtol": 1e-3 if quick else 1e-4, "atol": 1e-5 if quick else 1e-6,
@@ -243,6 +339,9 @@ def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
     f_ad, n_ad = _adaptive(robots, T, opts)
     _log(verbose, f"Bosch SCARA with flexible joint servos [{time.perf_counter() - t0:.1f} s]")
     f_fx, n_fx = _flexible(max(T, 0.5), opts)
+    _log(verbose, f"chapter-4 joint controllers on the nonlinear robot "
+                  f"[{time.perf_counter() - t0:.1f} s]")
+    f_c4, n_c4 = _chapter4(study, quick, verbose)
     ad_keys = ("rms_error", "peak_error", "peak_torque")
     est = "\n".join(f"| {k} | {v['base_parameters']} | {v['estimate_error_start']:.3f} | "
                     f"{v['estimate_error_end']:.3f} |" for k, v in n_ad.items())
@@ -270,7 +369,25 @@ def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
         "J_m/N², M = J_m' + J_L): no s³ term, so by Routh the loop is unstable for any gains. "
         "The flexible run shows it (errors and shaft torques growing while the rigid "
         "equivalent tracks); the chapter-4 designs close the loop on the full joint model for "
-        "this reason.\n\n" + _table(n_fx)
+        "this reason.\n\n" + _table(n_fx) + "\n\n"
+        "**The chapter-4 joint-1 controllers on the nonlinear robot.** Each u = K (r − θ_L1) "
+        "drives joint 1 through its servo with armature and PI current loop (Tables A.1-A.2, "
+        "link friction F_vL1 = 90 N m s/rad) on the RNE model of the Bosch SCARA; controller "
+        "states are ODE states of the same LSODA integration (no discretisation). Reference: "
+        "the unit step r = 1 rad the designs were judged on; meanwhile joint 2 (PD with the "
+        "constant joint-3 weight fed forward) follows a quintic θ2: 0 → π/2 in "
+        f"{n_c4['sweep_time']:g} s (peak θ̇2 = {1.875 * math.pi / 2 / n_c4['sweep_time']:.2f} "
+        "rad/s), so J_L1 = M11(θ2) runs over its whole range 10.9 → 7.46 kg m². The polytopic "
+        "LPV design has no rate bound (quadratic: any rate); the thesis's spiral test trajectory "
+        f"(Eq. 137) moves 1/J_L as fast as θ̇2 ≈ {n_c4['spiral_speed']:.0f} rad/s would. The "
+        "LPV controller is scheduled on the measured p = (1/M11(θ2), F_vL1/M11(θ2)), clipped "
+        f"into its design box (the full box × {LPV_SCALE:g}, as the lpv section's first try). "
+        "Beside each nonlinear run: the same controller on the linear joint model frozen at "
+        "θ2 = 0 and θ2 = π/2, same reference ('poles': the frozen loop's eigenvalues). "
+        f"Runs of {n_c4['t_final']:g} s; 'bounded, not growing': finite and the peak |e1| of the "
+        "last quarter below that of the first three quarters."
+        + (f" Not run: {'; '.join(n_c4['skipped'])}." if n_c4["skipped"] else "")
+        + "\n\n" + _chapter4_table(n_c4)
     )
     comps = [
         Comparison("SMC sat steady error within Φ/λ (RR, joint 1)",
@@ -281,8 +398,8 @@ def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
     ]
     _log(verbose, f"done in {time.perf_counter() - t0:.1f} s")
     return SectionResult(title="Nonlinear control (thesis chapter 5)", summary=summary,
-                         figures=f_pd | f_smc | f_ad | f_fx,
+                         figures=f_pd | f_smc | f_ad | f_fx | f_c4,
                          numbers={"pd_gravity": n_pd, "sliding_mode": n_smc, "adaptive": n_ad,
-                                  "flexible_servos": n_fx,
+                                  "flexible_servos": n_fx, "chapter4_on_robot": n_c4,
                                   "quick": quick, "t_final": T},
                          comparisons=comps)
