@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 
 from robustctl.errors import DimensionError, InvalidOptionError
 from robustctl.nonlinear import (
@@ -119,6 +120,46 @@ def test_adaptive_law_lyapunov_decreases_and_estimates_approach_the_truth():
     assert rel[0] == pytest.approx(1.0)
     # the estimate error need not fall monotonically (only V must); over 0.4 s it falls ~15 %
     assert rel[-1] < 0.9 * rel[0]
+
+
+def test_adaptive_estimate_converges_at_the_floquet_rate():
+    """φ̂ → φ under a persistently exciting sine, at a rate derived independently.
+
+    One link about a vertical axis (no gravity): M = ZZ, one base parameter β with
+    Y(q̈_r) = c q̈_r (c from the regressor). The Slotine–Li loop is exactly
+    M ṡ + K_D s = −Y φ̃, dφ̃/dt = Γ⁻¹ Y s; as e → 0, Y → c q̈_d(t) and (s, φ̃) obey a linear
+    1-periodic system whose slowest Floquet multiplier μ gives the rate −ln μ (here 2.97/s).
+    First-order averaging would give c² ⟨q̈_d²⟩ K_D / (Γ (K_D² + M² ω²)) = 2.2/s: the gain is
+    not small enough for it, so the monodromy matrix is computed by brute force instead.
+    """
+    zz, kd, gamma, w = 0.5, 5.0, 100.0, 2 * np.pi
+    rob = Robot([Joint.revolute()], [Link(1.0, com=(0.0, 0.0, 0.0),
+                                          inertia=np.diag([0.0, 0.0, zz]))],
+                gravity=(0.0, 0.0, -9.81))
+    reg = Regressor(rob)
+    assert reg.size == 1
+    beta = reg.base_parameters()
+    one = np.ones((1, 1))
+    c = reg(0 * one, 0 * one, 0 * one, one)[0, 0, 0]
+    assert c * beta[0] == pytest.approx(zz, rel=1e-12)  # Y β = M q̈_r
+
+    def reduced(t, x):
+        y = -c * w**2 * np.sin(w * t)  # c q̈_d for q_d = sin(ωt)
+        return [(-kd * x[0] - y * x[1]) / zz, y * x[0] / gamma]
+
+    mono = np.column_stack([solve_ivp(reduced, (0.0, 1.0), e, rtol=1e-11, atol=1e-13).y[:, -1]
+                            for e in np.eye(2)])
+    rate = -np.log(np.abs(np.linalg.eigvals(mono)).max())
+    ctl = SlotineLi(reg, lam=5.0, kd=kd, gamma=gamma, phi0=0.5 * beta)
+    res = simulate(rob, ctl, sinusoid(amplitude=[1.0], frequency=[1.0]), (0.0, 3.0), rtol=1e-6,
+                   atol=1e-9, n_points=61)
+    err = np.abs(res.estimate[:, 0] - beta[0])
+    late = res.t >= 1.0  # two whole periods, after the tracking transient
+    fitted = -np.polyfit(res.t[late], np.log(err[late]), 1)[0]
+    # measured 3.01 against 2.97: the fit spans two periods of a periodic decay, and e, Λ ė
+    # (second order in φ̃) are still present at t = 1 s
+    assert fitted == pytest.approx(rate, rel=0.05)
+    assert err[-1] < 1e-3 * err[0]
 
 
 def test_switch_and_bad_options():

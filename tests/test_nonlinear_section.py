@@ -29,3 +29,26 @@ def test_table_lists_every_run():
     nums = {"a": {"rms_error": [0.1, 0.2]}, "b": {"rms_error": [1e-3, 2e-3]}, "x": 0.5}
     table = sec._table(nums, keys=("rms_error",))
     assert table.count("\n") == 3 and "| b | 0.001, 0.002 |" in table
+
+
+def test_quick_mode_does_not_start_a_dk_design():
+    from plants.bosch_scara.designs import Designs
+
+    study = Designs()
+    assert sec._cached_mu(study, quick=True) is None
+    assert not study._kept  # nothing was designed to answer
+    marker = object()
+    study._kept[("mu", True)] = marker
+    assert sec._cached_mu(study, quick=True) is marker
+
+
+def test_chapter4_table_rows_and_stability_cells():
+    row = {"rms_error": 0.5, "peak_error": 1.0, "final_error": 0.2, "peak_u": 4.0,
+           "bounded_not_growing": True}
+    nums = {"K": {"nonlinear": row, "linear θ2 = 0": row | {"poles_stable": False,
+                                                              "bounded_not_growing": False}},
+            "t_final": 1.0, "skipped": []}
+    table = sec._chapter4_table(nums)
+    assert table.count("\n") == 3
+    assert "| K | nonlinear | 0.5 | 1 | 0.2 | 4 | yes |" in table
+    assert "| no (poles unstable) |" in table
