@@ -59,3 +59,32 @@ def test_frozen_theta2_matches_the_linear_prediction():
     assert np.abs(run.theta2 - math.pi / 2).max() < 2e-3
     m = run.metrics()
     assert m["nonlinear"]["bounded_not_growing"] and m["linear θ2 = 1.57"]["poles_stable"]
+
+
+def test_lpv_table_interpolates_the_scheduled_controller():
+    """The θ2 table of an LPV result reproduces controller_matrices(p(θ2)) between its nodes."""
+    from plants.bosch_scara.joint_designs_on_robot import _law
+    from plants.bosch_scara.parameters import parameters
+
+    class Affine:  # an LPV-like result whose matrices are affine in p: interpolation error O(h²)
+        order = 1
+        plant = type("Box", (), {"lower": np.array([0.0, 0.0]), "upper": np.array([1.0, 20.0])})
+
+        @staticmethod
+        def controller_matrices(p):
+            return (np.array([[-1.0 - 10 * p[0]]]), np.array([[p[1]]]), np.ones((1, 1)),
+                    np.array([[p[0] * p[1]]]))
+
+    robot = presets.bosch_scara()
+    FvL = parameters(1)["FvL"].value
+    law = _law(Affine, robot, FvL)
+    for th in (0.0, 0.3337, 1.2, math.pi / 2):
+        q = np.array([[0.0, th, 0.1]])
+        p = lpv_schedule(robot, FvL)(q, np.zeros_like(q))[0]
+        got = law._matrices(q, np.zeros_like(q))
+        want = Affine.controller_matrices(p)
+        for g, w in zip(got, want, strict=True):
+            # linear interpolation at h = 9.8 mrad: relative error <= h²/8 max|f''/f|; the worst
+            # entry is D = 90/M11² (M11 = a + b cos θ2, a = 7.46, b = 3.44), f''/f <= 1.3 at
+            # θ2 = π/2, so <= 1.6e-5 (measured 1.3e-5)
+            np.testing.assert_allclose(g[0], w, rtol=1.6e-5)

@@ -47,6 +47,8 @@ SWEEP_TIME = 1.0
 #: PD gains of joints 2 and 3 (ω ≈ 30 rad/s on M22 ≈ 1.3 kg m² and the 2 kg of joint 3)
 PD_REST = ((0.0, 1200.0, 2000.0), (0.0, 80.0, 120.0))
 THETA3 = 0.1
+#: θ2 nodes of the LPV controller table over [−0.2, π/2 + 0.2] (spacing 9.8 mrad)
+THETA2_TABLE = 201
 
 
 def spiral_speed() -> float:
@@ -119,10 +121,24 @@ def _law(K, robot, FvL1: float):
     if isinstance(K, ct.StateSpace):
         return LinearJointController(joint=0, n=3, rest=rest, K=K)
     # an LPV result: scheduled on the measured p = (1/M11(θ2), F_vL1/M11(θ2))
-    # θ2 overshoots π/2 by a few mrad under the PD law: p is clipped into the design box
+    # p = p(θ2) along the robot's only scheduling motion, so K(p(θ2)) is tabulated once on a
+    # θ2 grid and interpolated linearly (K(p) is smooth in θ2; evaluating K.controller_matrices
+    # per right-hand side call cost as much as the robot). Out of the design box (θ2 near 0 and
+    # π/2 for the shrunk box, or overshooting π/2) p is clipped into it.
     box = (K.plant.lower, K.plant.upper)
-    return ScheduledJointController(joint=0, n=3, rest=rest, matrices=K.controller_matrices,
-                                    schedule=lpv_schedule(robot, FvL1, box=box), order=K.order)
+    grid = np.linspace(-0.2, math.pi / 2 + 0.2, THETA2_TABLE)
+    q = np.column_stack([np.zeros_like(grid), grid, np.full_like(grid, THETA3)])
+    P = lpv_schedule(robot, FvL1, box=box)(q, np.zeros_like(q))
+    table = [np.stack(m) for m in zip(*(K.controller_matrices(p) for p in P), strict=True)]
+
+    def matrices(th):
+        x = float(np.clip(th[0], grid[0], grid[-1]))
+        i = min(int(np.searchsorted(grid, x, side="right")) - 1, len(grid) - 2)
+        w = (x - grid[i]) / (grid[i + 1] - grid[i])
+        return tuple((1 - w) * m[i] + w * m[i + 1] for m in table)
+
+    return ScheduledJointController(joint=0, n=3, rest=rest, matrices=matrices,
+                                    schedule=lambda q, qd: q[:, 1:2], order=K.order)
 
 
 def _frozen_model(K, theta2: float, robot, FvL1: float):
@@ -130,7 +146,9 @@ def _frozen_model(K, theta2: float, robot, FvL1: float):
     G = joint_model(1, JL=JL, FvL=FvL1)
     if isinstance(K, ct.StateSpace):
         return G, K
-    return G, ct.ss(*K.controller_matrices(np.array([1 / JL, FvL1 / JL])))
+    # scheduled as in the nonlinear run: at p clipped into the design box
+    p = np.clip(np.array([1 / JL, FvL1 / JL]), K.plant.lower, K.plant.upper)
+    return G, ct.ss(*K.controller_matrices(p))
 
 
 def run_controller(K, *, t_final: float, sweep: bool = True, theta2: float = 0.0,

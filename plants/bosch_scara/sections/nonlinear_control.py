@@ -68,7 +68,10 @@ def _metrics(res, t_from: float) -> dict:
 
 
 def _figure(runs: dict, title: str, joints: int = 2) -> Figure:
-    fig = Figure(figsize=(4.2 * joints, 7.0), layout="constrained")
+    # fixed margins instead of layout="constrained": the layout engine redraws the ticks
+    # several times and doubled the figure time (measured 7 s against 3.7 s per figure)
+    fig = Figure(figsize=(4.2 * joints, 7.0))
+    fig.subplots_adjust(left=0.1, right=0.98, bottom=0.07, top=0.92, wspace=0.25, hspace=0.12)
     ax = fig.subplots(3, joints, sharex=True, squeeze=False)
     for label, res in runs.items():
         for j in range(joints):
@@ -88,7 +91,8 @@ def _figure(runs: dict, title: str, joints: int = 2) -> Figure:
 
 
 def _estimate_figure(runs: dict, truth: dict) -> Figure:
-    fig = Figure(figsize=(9.0, 3.4), layout="constrained")
+    fig = Figure(figsize=(9.0, 3.4))
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.15, top=0.82, wspace=0.35)
     ax = fig.subplots(1, len(runs), squeeze=False)[0]
     for a, (label, res) in zip(ax, runs.items(), strict=True):
         beta = truth[label]
@@ -250,7 +254,8 @@ def _chapter4_controllers(study: Designs, quick: bool, verbose: bool) -> tuple[d
 
 
 def _chapter4_figure(runs: dict) -> Figure:
-    fig = Figure(figsize=(9.0, 6.0), layout="constrained")
+    fig = Figure(figsize=(9.0, 6.0))
+    fig.subplots_adjust(left=0.09, right=0.98, bottom=0.08, top=0.92, hspace=0.08)
     ax = fig.subplots(2, 1, sharex=True)
     for i, (lab, run) in enumerate(runs.items()):
         c = f"C{i}"
@@ -266,13 +271,13 @@ def _chapter4_figure(runs: dict) -> Figure:
         a.grid(True, alpha=0.3)
     ax[0].legend(fontsize=7)
     fig.suptitle("Chapter-4 joint-1 controllers on the nonlinear SCARA, unit step while θ2: "
-                 "0 → π/2 (solid); linear loop frozen at θ2 = π/2 (dashed)")
+                 "0 → π/2 (solid);\nlinear loop frozen at θ2 = π/2 (dashed)", fontsize=10)
     return fig
 
 
 def _chapter4(study: Designs, quick: bool, verbose: bool) -> tuple:
     ctrls, skipped = _chapter4_controllers(study, quick, verbose)
-    T = 1.5 if quick else 3.0
+    T = 1.0 if quick else 3.0  # quick: the sweep's duration
     runs, nums = {}, {}
     for lab, K in ctrls.items():
         _log(verbose, f"chapter-4 controller on the robot: {lab}")
@@ -338,7 +343,9 @@ def run(*, quick: bool = False, verbose: bool = True,
     _log(verbose, f"adaptive laws (RR, SCARA) [{time.perf_counter() - t0:.1f} s]")
     f_ad, n_ad = _adaptive(robots, T, opts)
     _log(verbose, f"Bosch SCARA with flexible joint servos [{time.perf_counter() - t0:.1f} s]")
-    f_fx, n_fx = _flexible(max(T, 0.5), opts)
+    # quick: 0.3 s (was 0.5 s): the undamped-spring instability already shows, at 60 % of the
+    # cost of the section's most expensive run
+    f_fx, n_fx = _flexible(T if quick else max(T, 0.5), opts)
     _log(verbose, f"chapter-4 joint controllers on the nonlinear robot "
                   f"[{time.perf_counter() - t0:.1f} s]")
     f_c4, n_c4 = _chapter4(study, quick, verbose)
