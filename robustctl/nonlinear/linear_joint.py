@@ -16,6 +16,7 @@ controller (any law of :mod:`robustctl.nonlinear.controllers`).
 
 from __future__ import annotations
 
+from abc import abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -59,17 +60,18 @@ def _check_joint(joint: int, n: int, rest: Controller | None) -> None:
                              "(e.g. PDGravity) whose torque drives them")
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, kw_only=True)
 class _JointLoop(Controller):
     """Shared part: error feedback on one joint, ``rest`` on the others; state ``(x_K, x_rest)``."""
 
     joint: int
     n: int
-    rest: Controller | None
+    rest: Controller | None = None
 
     @property
+    @abstractmethod
     def _nk(self) -> int:
-        raise NotImplementedError  # pragma: no cover - both subclasses define it
+        """Number of controller states."""
 
     @property
     def n_states(self) -> int:  # type: ignore[override]
@@ -86,15 +88,16 @@ class _JointLoop(Controller):
         xr = None if (state is None or self.rest.n_states == 0) else state[:, self._nk:]
         return self.rest.torque_and_rate(q, qd, ref, xr)
 
-    def _matrices(self, q, qd) -> Matrices | tuple:
-        raise NotImplementedError  # pragma: no cover - both subclasses define it
+    @abstractmethod
+    def _matrices(self, q, qd) -> Matrices:
+        """``(A, B, C, D)``, shared (2-D) or one set per state row (3-D, leading axis N)."""
 
     def torque_and_rate(self, q, qd, ref: RefPoint, state) -> tuple[np.ndarray, np.ndarray]:
         j = self.joint
         N = q.shape[0]
         xk = np.zeros((N, self._nk)) if state is None else state[:, :self._nk]
         e = (ref.q[:, j] - q[:, j])[:, None]
-        A, B, C, D = self._matrices(q, qd)  # (nk, nk) ... or batched (N, ...)
+        A, B, C, D = self._matrices(q, qd)
         if A.ndim == 2:
             u = xk @ C.T + e @ D.T
             rate = xk @ A.T + e @ B.T
@@ -119,7 +122,7 @@ class _JointLoop(Controller):
         return self.torque_and_rate(q2, qd2, r, np.atleast_2d(state))[0][:, self.joint]
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, kw_only=True)
 class LinearJointController(_JointLoop):
     """``ẋ_K = A_K x_K + B_K e``, ``u = C_K x_K + D_K e``, ``e = r_j − q_j``, on joint ``joint``.
 
@@ -141,12 +144,12 @@ class LinearJointController(_JointLoop):
     Examples
     --------
     >>> import control as ct
-    >>> law = LinearJointController(ct.ss(-1.0, 1.0, 2.0, 0.5), joint=0, n=1)
+    >>> law = LinearJointController(K=ct.ss(-1.0, 1.0, 2.0, 0.5), joint=0, n=1)
     >>> law.n_states
     1
     """
 
-    K: ct.StateSpace = None  # type: ignore[assignment]
+    K: ct.StateSpace
 
     def __post_init__(self) -> None:
         _check_joint(self.joint, self.n, self.rest)
@@ -160,7 +163,7 @@ class LinearJointController(_JointLoop):
         return self._mats
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, kw_only=True)
 class ScheduledJointController(_JointLoop):
     """A gain-scheduled joint controller: ``(A_K, B_K, C_K, D_K)`` at ``p = schedule(q, q̇)``.
 
@@ -180,15 +183,15 @@ class ScheduledJointController(_JointLoop):
     --------
     >>> import numpy as np
     >>> mats = lambda p: (np.array([[-p[0]]]), np.ones((1, 1)), np.ones((1, 1)), np.zeros((1, 1)))
-    >>> law = ScheduledJointController(joint=0, n=1, rest=None, matrices=mats,
+    >>> law = ScheduledJointController(joint=0, n=1, matrices=mats,
     ...                                schedule=lambda q, qd: 1.0 + q ** 2, order=1)
     >>> law.n_states
     1
     """
 
-    matrices: Callable[[np.ndarray], Matrices] = None  # type: ignore[assignment]
-    schedule: Callable[[np.ndarray, np.ndarray], np.ndarray] = None  # type: ignore[assignment]
-    order: int = 0
+    matrices: Callable[[np.ndarray], Matrices]
+    schedule: Callable[[np.ndarray, np.ndarray], np.ndarray]
+    order: int
 
     def __post_init__(self) -> None:
         _check_joint(self.joint, self.n, self.rest)
