@@ -218,9 +218,9 @@ def _flexible(T, opts) -> tuple:
     return {"bosch_scara_flexible_servos": fig}, nums
 
 
-#: shrink factor of the LPV design box (the first of the lpv section's scan; its full box gives
-#: γ ≈ 2e4 and currents of kA on the frozen loops)
-LPV_SCALE = 0.5
+#: shrink factor of the LPV design box: the one the lpv section's scan selects (γ* = 12.4, within
+#: 1.25× the centre plant's 11.8; the boxes × 0.5 and × 1 give γ* = 2070 and 2.3e4)
+LPV_SCALE = 0.4
 
 
 def _cached_mu(study: Designs, quick: bool):
@@ -388,7 +388,7 @@ def run(*, quick: bool = False, verbose: bool = True,
         "LPV design has no rate bound (quadratic: any rate); the thesis's spiral test trajectory "
         f"(Eq. 137) moves 1/J_L as fast as θ̇2 ≈ {n_c4['spiral_speed']:.0f} rad/s would. The "
         "LPV controller is scheduled on the measured p = (1/M11(θ2), F_vL1/M11(θ2)), clipped "
-        f"into its design box (the full box × {LPV_SCALE:g}, as the lpv section's first try). "
+        f"into its design box (the full box × {LPV_SCALE:g}, the lpv section's choice). "
         "Beside each nonlinear run: the same controller on the linear joint model frozen at "
         "θ2 = 0 and θ2 = π/2, same reference ('poles': the frozen loop's eigenvalues). "
         f"Runs of {n_c4['t_final']:g} s; 'bounded, not growing': finite and the peak |e1| of the "
