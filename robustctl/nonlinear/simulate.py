@@ -22,7 +22,7 @@ from ..errors import DimensionError, InvalidOptionError, SolverError
 from ..progress import log_progress
 from ..robot import Robot
 from . import _kernel
-from .actuator import JointServo
+from .actuator import CurrentLoopServo, JointServo
 from .controllers import Controller
 from .trajectories import Reference, RefPoint
 
@@ -173,7 +173,7 @@ def simulate(
     *,
     q0=None,
     qd0=None,
-    actuator: JointServo | None = None,
+    actuator: JointServo | CurrentLoopServo | None = None,
     disturbance: Callable[[float, np.ndarray, np.ndarray], np.ndarray] | None = None,
     model_error: ModelError | None = None,
     tau_max=None,
@@ -197,8 +197,9 @@ def simulate(
     t_span : (float, float)
     q0, qd0 : array_like (n,), optional
         Initial state (default: the reference at t0).
-    actuator : JointServo, optional
-        Flexible servo dynamics between command and link (makes the system stiff).
+    actuator : JointServo or CurrentLoopServo, optional
+        Flexible servo dynamics between command and link (makes the system stiff); with a
+        CurrentLoopServo the controller's command on its joints is the current reference [A].
     disturbance : callable, optional
         ``disturbance(t, q, qd) -> (n,)`` torque added on the links (τ_d of thesis Eq. 138).
     model_error : ModelError, optional
