@@ -3,6 +3,7 @@
 - :func:`parameters`: every number of the model with unit and source;
 - :func:`joint_model`: the 6-state servo model (inputs ``u``, ``tau_LD``; output ``theta_L``);
 - :func:`uncertain_joint_model`: the LFT model with real blocks ``JL{j}``, ``FvL{j}`` (``Ks{j}``);
+- :func:`torsional_mode`: frequency and damping of the shaft resonance of a joint model;
 - :func:`lpv_joint_model`: the polytopic LPV form in ``(1/J_L, F_vL/J_L)``, with the thesis's
   input prefilter :func:`lpv_prefilter` and parameter trajectory :func:`lpv_parameter_trajectory`.
 """
@@ -14,6 +15,7 @@ from .model import (
     lpv_joint_model,
     lpv_parameter_trajectory,
     lpv_prefilter,
+    torsional_mode,
     uncertain_elements,
     uncertain_joint_model,
 )
@@ -29,6 +31,7 @@ __all__ = [
     "lpv_parameter_trajectory",
     "lpv_prefilter",
     "parameters",
+    "torsional_mode",
     "uncertain_elements",
     "uncertain_joint_model",
 ]

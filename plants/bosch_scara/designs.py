@@ -59,6 +59,7 @@ __all__ = [
     "lpv_spiral",
     "mu_controller",
     "perturbed_family",
+    "robot_core_grids",
     "thesis_reduced_controller",
 ]
 
@@ -277,6 +278,21 @@ def thesis_reduced_controller() -> ct.StateSpace:
     )
     Ck = 1e3 * np.array([[2.51310707644, -0.29103575422, -0.00129673347, -0.00008032023]])
     return ct.ss(Ak, Bk, Ck, [[0.00567015468]])
+
+
+def robot_core_grids(quick: bool) -> dict[str, int]:
+    """Sample and grid sizes of the robot-core analyses (thesis chapters 2–3).
+
+    ``workspace_samples`` random joint samples per workspace (Figs. 2.4–2.5), ``map_points`` per
+    axis of the manipulability and inertia maps (Figs. 2.6–2.7, 3.10–3.13), ``line_points`` on
+    the θ2 line of the Bosch SCARA inertia and ``manipulability_samples`` random PUMA 560 poses.
+    The robot_core section and ``reports/robot_core.py`` both take their sizes from here.
+    """
+    if quick:
+        return {"workspace_samples": 3000, "map_points": 41, "line_points": 61,
+                "manipulability_samples": 2000}
+    return {"workspace_samples": 30000, "map_points": 121, "line_points": 181,
+            "manipulability_samples": 20000}
 
 
 def _overrides_key(overrides: Mapping[str, float] | None) -> Hashable:

@@ -37,6 +37,7 @@ __all__ = [
     "lpv_joint_model",
     "lpv_parameter_trajectory",
     "lpv_prefilter",
+    "torsional_mode",
     "uncertain_elements",
     "uncertain_joint_model",
 ]
@@ -263,3 +264,19 @@ def lpv_parameter_trajectory(t, joint: int = 1) -> np.ndarray:
     centre, half = (lo + hi) / 2, (hi - lo) / 2
     spiral = np.exp(-4 * t)[:, None] * np.column_stack([np.cos(100 * t), np.sin(100 * t)])
     return centre + half * spiral
+
+
+def torsional_mode(sys: control.StateSpace) -> tuple[float, float]:
+    """(frequency [rad/s], damping ratio) of the complex pole pair with the largest imaginary part.
+
+    For the joint models this is the lightly damped torsional resonance of the shaft.
+
+    Examples
+    --------
+    >>> freq, zeta = torsional_mode(joint_model(1))
+    >>> 80 < freq < 110 and 0 < zeta < 0.1
+    True
+    """
+    poles = control.poles(sys)
+    pair = poles[np.argmax(poles.imag)]
+    return float(abs(pair)), float(-pair.real / abs(pair))

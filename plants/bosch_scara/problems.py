@@ -39,12 +39,14 @@ from .model import joint_model, uncertain_joint_model
 
 __all__ = [
     "DEFAULT_SHIFT",
+    "HINF_RTOL",
     "ClosedLoops",
     "Design",
     "MixsynProblem",
     "RobustProblem",
     "best_constant_scaling",
     "closed_loops",
+    "delta_grid_points",
     "mixsyn_design",
     "mixsyn_problem",
     "mixsyn_weight",
@@ -57,6 +59,17 @@ __all__ = [
 DEFAULT_SHIFT = 1e-4  # rad/s; the weight's low-frequency corner is ωB·A = 1e-3 rad/s
 M_S, OMEGA_B, A_S = 1.5, 10.0, 1e-4  # thesis §4.6.1 (S&P Example 2.11 values)
 WU_ROBUST = 1e-2  # thesis §4.6.2
+#: γ tolerance of the study's H∞ syntheses (``hinfsyn(..., rtol=HINF_RTOL)``)
+HINF_RTOL = 1e-4
+
+
+def delta_grid_points(quick: bool) -> int:
+    """Grid points per uncertain parameter of the perturbed families (3 quick, 5 full).
+
+    The δ grids of thesis Figs. 4.15 and 4.21–4.23 (``UncertainSystem.grid(points)``): the
+    report sections and the design scripts of ``reports/`` both take the size from here.
+    """
+    return 3 if quick else 5
 
 
 def mixsyn_weight(design: int) -> ct.TransferFunction:
@@ -352,7 +365,7 @@ def _analyse(name: str, res: HinfResult, plant: ct.StateSpace, note: str) -> Des
 
 
 def mixsyn_design(design: int, *, joint: int = 1, integrator_shift: float = DEFAULT_SHIFT,
-                  rtol: float = 1e-4, overrides: Mapping[str, float] | None = None) -> Design:
+                  rtol: float = HINF_RTOL, overrides: Mapping[str, float] | None = None) -> Design:
     """Thesis §4.6.1 design 1 (``wP1``) or 2 (``wP2``) with ``wu = 1``, analysed on the true plant.
 
     ``overrides``: fixed joint-model numbers replaced (see :func:`mixsyn_problem`).
@@ -400,7 +413,7 @@ def best_constant_scaling(prob: RobustProblem, *, bounds: tuple[float, float] = 
 
 
 def robust_hinf_design(joint: int = 1, *, integrator_shift: float | None = None,
-                       scaling=None, rtol: float = 1e-4,
+                       scaling=None, rtol: float = HINF_RTOL,
                        overrides: Mapping[str, float] | None = None) -> Design:
     """Thesis §4.6.2: H-inf controller for the generalized plant of Fig. 4.17.
 

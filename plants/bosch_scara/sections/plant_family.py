@@ -14,7 +14,8 @@ import control
 import numpy as np
 from matplotlib.figure import Figure
 
-from plants.bosch_scara import joint_model, parameters, uncertain_joint_model
+from plants.bosch_scara import joint_model, parameters, torsional_mode, uncertain_joint_model
+from plants.bosch_scara.problems import delta_grid_points
 from robustctl.plotting import family_bode
 from robustctl.report.section import Comparison, SectionResult, section_logger
 
@@ -41,13 +42,6 @@ CAPTIONS = {
 
 
 _log = section_logger("plant_family")
-
-
-def torsional_mode(sys: control.StateSpace) -> tuple[float, float]:
-    """(frequency [rad/s], damping ratio) of the complex pole pair with the largest |Im|."""
-    poles = control.poles(sys)
-    pair = poles[np.argmax(poles.imag)]
-    return float(abs(pair)), float(-pair.real / abs(pair))
 
 
 def _sanity(sys: control.StateSpace) -> dict:
@@ -240,7 +234,7 @@ def _summary(points: int, numbers: dict) -> str:
 
 def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
     """Perturbed open-loop family of joint 1 on a δ grid; poles, resonance and damping."""
-    points = 3 if quick else 5
+    points = delta_grid_points(quick)
     G = uncertain_joint_model(1)
     _log(verbose, f"grid of {points} × {points} (δ_J, δ_F) values of {G!r}")
     family = G.grid(points)

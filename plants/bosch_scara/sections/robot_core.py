@@ -15,6 +15,7 @@ from dataclasses import replace
 import numpy as np
 from matplotlib.figure import Figure
 
+from plants.bosch_scara.designs import robot_core_grids
 from robustctl.plotting import inertia_variation, manipulability_map
 from robustctl.report.section import Comparison, SectionResult, section_logger
 from robustctl.robot import Robot, presets, workspace
@@ -249,7 +250,8 @@ def _puma_manipulability(samples: int) -> dict:
 def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
     """Run the robot-core section (quick: coarse grids, a few seconds)."""
     t0 = time.perf_counter()
-    k_ws, k_map, k_line = (3000, 41, 61) if quick else (30000, 121, 181)
+    grids = robot_core_grids(quick)
+    k_ws, k_map, k_line = grids["workspace_samples"], grids["map_points"], grids["line_points"]
     _log(verbose, f"workspaces ({k_ws} random joint samples each)")
     tw_clouds, tw_nums = _twist_workspaces(k_ws)
     st_clouds, st_nums = _stroke_workspaces(k_ws)
@@ -264,7 +266,7 @@ def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
     p_figs, p_nums, p_comps = _puma_inertia(k_map)
     b_figs, b_nums, b_comps = _bosch(k_line)
     figs |= m_figs | p_figs | b_figs
-    manip = _puma_manipulability(2000 if quick else 20000)
+    manip = _puma_manipulability(grids["manipulability_samples"])
     numbers = {"workspace_twist": tw_nums, "workspace_stroke": st_nums, "manipulability": m_nums,
                "puma560": p_nums | {"manipulability_trans": manip}, "bosch_scara": b_nums,
                "quick": quick}
