@@ -58,6 +58,7 @@ __all__ = [
     "lpv_joint",
     "lpv_spiral",
     "mu_controller",
+    "mu_options",
     "perturbed_family",
     "robot_core_grids",
     "thesis_reduced_controller",
@@ -112,6 +113,22 @@ def _mu_grid(quick: bool) -> np.ndarray:
     return np.logspace(-2, 4, 40 if quick else 90)
 
 
+def mu_options(quick: bool) -> dict:
+    """The ``musyn`` options of the §4.6.3 μ controller: ``omega``, ``max_iter``, ``method``.
+
+    Complex D-K (``method="dk"``) on 40 frequencies with at most 4 D-K steps (``quick``) or on
+    90 with at most 10. :func:`mu_controller` and ``reports/mu_synthesis.py`` both call
+    ``musyn(robust_problem(1).generalized, **mu_options(quick))``.
+
+    Examples
+    --------
+    >>> opts = mu_options(True)
+    >>> opts["omega"].size, opts["max_iter"], opts["method"]
+    (40, 4, 'dk')
+    """
+    return {"omega": _mu_grid(quick), "max_iter": 4 if quick else 10, "method": "dk"}
+
+
 def mu_controller(*, quick: bool = False, verbose: bool = False) -> MuDesign:
     """The joint-1 μ controller of thesis §4.6.3, by D-K iteration on :func:`robust_problem`.
 
@@ -125,10 +142,10 @@ def mu_controller(*, quick: bool = False, verbose: bool = False) -> MuDesign:
     True
     """
     prob = robust_problem(1)
-    omega = _mu_grid(quick)
+    options = mu_options(quick)
+    omega = options["omega"]
     t0 = time.perf_counter()
-    dk = musyn(prob.generalized, omega=omega, max_iter=4 if quick else 10, method="dk",
-               verbose=verbose)
+    dk = musyn(prob.generalized, **options, verbose=verbose)
     seconds = time.perf_counter() - t0
     analysis = robust_analysis(prob.generalized.close(dk.K), omega=omega,
                                uncertain=prob.uncertain)

@@ -25,6 +25,7 @@ import control as ct
 import numpy as np
 
 from plants.bosch_scara.designs import Designs, DGKDesign, MuDesign, perturbed_family
+from plants.bosch_scara.problems import delta_grid_points
 from robustctl.dk import DKResult
 from robustctl.lft import lft_lower
 from robustctl.mu import RobustAnalysis, mussv
@@ -392,7 +393,7 @@ def run(
     """
     study = Designs() if context is None else context
     design = study.mu(quick=quick, verbose=verbose)
-    members = perturbed_family(design.K, design.problem, 3 if quick else 5, design.t)
+    members = perturbed_family(design.K, design.problem, delta_grid_points(quick), design.t)
     numbers = _numbers(design, members)
     dgk = None if quick else study.dgk()
     numbers["dgk"] = _dgk_numbers(dgk)
