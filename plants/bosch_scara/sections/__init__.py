@@ -5,3 +5,16 @@ study's designs also take ``context``, the build's :class:`plants.bosch_scara.de
 (a new one when not given). Sections import no other section: shared designs live in
 :mod:`plants.bosch_scara.designs`.
 """
+
+__all__ = ["reproduce"]
+
+
+def reproduce(section_id: str) -> str:
+    """The closing paragraph of a section's summary: the design script that reproduces it.
+
+    Examples
+    --------
+    >>> reproduce("robust_hinf").strip()
+    'Reproduce: `python reports/robust_hinf.py` (`--quick` for the coarse grids).'
+    """
+    return f"\n\nReproduce: `python reports/{section_id}.py` (`--quick` for the coarse grids)."

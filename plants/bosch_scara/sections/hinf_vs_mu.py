@@ -15,6 +15,7 @@ from matplotlib.figure import Figure
 
 from plants.bosch_scara.designs import Designs, MuDesign, perturbed_family
 from plants.bosch_scara.problems import Design
+from plants.bosch_scara.sections import reproduce
 from robustctl.metrics import step_metrics
 from robustctl.mu import RobustAnalysis, robust_analysis, worst_case_gain_curve
 from robustctl.plotting import bode, mu_plot, step_family
@@ -262,7 +263,7 @@ def run(
     w = np.logspace(-2, 4, 200 if quick else 500)
     return SectionResult(
         title="H∞ versus μ controller (§4.6.4)",
-        summary=_summary(numbers),
+        summary=_summary(numbers) + reproduce("hinf_vs_mu"),
         figures=_figures(mu, hinf, analyses, curves, families, w, t),
         numbers=numbers,
         comparisons=_comparisons(numbers),

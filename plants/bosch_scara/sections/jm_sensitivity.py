@@ -33,6 +33,7 @@ from plants.bosch_scara.problems import (
     robust_problem,
     robust_weights,
 )
+from plants.bosch_scara.sections import reproduce
 from robustctl.dk import musyn
 from robustctl.lpv import PolytopicSystem
 from robustctl.lpv.synthesis import lpv_gamma_opt
@@ -445,5 +446,6 @@ def run(
     _log(verbose, f"done in {numbers['seconds']:.1f} s")
     return SectionResult(
         title="Sensitivity to the motor inertia Jm1 (printed 1.075e-2 vs suspected 1.075e-4)",
-        summary=_summary(cases, verdict), figures=figures, numbers=numbers,
+        summary=_summary(cases, verdict) + reproduce("jm_sensitivity"),
+        figures=figures, numbers=numbers,
         comparisons=_comparisons(cases), captions=dict(CAPTIONS))

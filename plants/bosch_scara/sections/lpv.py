@@ -351,6 +351,7 @@ def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
     nums = _numbers(checks, scan, lti, res, lchk, sims, full_attempt)
     return SectionResult(
         title="Gain-scheduled (LPV) H∞ control of joint 1",
-        summary=_summary(nums), figures=_figures(plant, sims), numbers=nums,
+        summary=_summary(nums) + "\n\nReproduce: `python reports/lpv.py`",
+        figures=_figures(plant, sims), numbers=nums,
         comparisons=_comparisons(nums), captions=CAPTIONS,
     )

@@ -26,6 +26,7 @@ import numpy as np
 
 from plants.bosch_scara.designs import Designs, DGKDesign, MuDesign, perturbed_family
 from plants.bosch_scara.problems import delta_grid_points
+from plants.bosch_scara.sections import reproduce
 from robustctl.dk import DKResult
 from robustctl.lft import lft_lower
 from robustctl.mu import RobustAnalysis, mussv
@@ -410,7 +411,7 @@ def run(
     w = np.logspace(-2, 4, 200 if quick else 500)
     return SectionResult(
         title="μ-synthesis by D-K iteration (§4.6.3)",
-        summary=_summary(design, numbers),
+        summary=_summary(design, numbers) + reproduce("mu_synthesis"),
         figures=_figures(design, members, w, dgk),
         numbers=numbers,
         comparisons=_comparisons(numbers),

@@ -19,6 +19,7 @@ from plants.bosch_scara.problems import (
     mixsyn_problem,
     mixsyn_weight,
 )
+from plants.bosch_scara.sections import reproduce
 from robustctl.errors import AssumptionError
 from robustctl.hinf import augw, hinfsyn
 from robustctl.report.section import Comparison, SectionResult, section_logger
@@ -207,5 +208,6 @@ def run(
     }
     return SectionResult(
         title="Mixed-sensitivity H∞ designs on the nominal joint-1 model (§4.6.1)",
-        summary=_summary(designs, a4), figures=figures, numbers=numbers,
+        summary=_summary(designs, a4) + reproduce("nominal_mixsyn"),
+        figures=figures, numbers=numbers,
         comparisons=_comparisons(designs), captions=dict(CAPTIONS))

@@ -280,7 +280,8 @@ def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
                    "thesis §5.2.5 Φ, Λ"),
     ]
     _log(verbose, f"done in {time.perf_counter() - t0:.1f} s")
-    return SectionResult(title="Nonlinear control (thesis chapter 5)", summary=summary,
+    return SectionResult(title="Nonlinear control (thesis chapter 5)", summary=summary
+                         + "\n\nReproduce: `python reports/nonlinear_control.py`",
                          figures=f_pd | f_smc | f_ad | f_fx,
                          numbers={"pd_gravity": n_pd, "sliding_mode": n_smc, "adaptive": n_ad,
                                   "flexible_servos": n_fx,

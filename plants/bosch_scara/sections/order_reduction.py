@@ -19,6 +19,7 @@ import numpy as np
 
 from plants.bosch_scara.designs import Designs, thesis_reduced_controller
 from plants.bosch_scara.problems import closed_loops
+from plants.bosch_scara.sections import reproduce
 from robustctl.lft import lft_lower
 from robustctl.metrics import loop_metrics
 from robustctl.mu import mussv, robust_analysis
@@ -280,7 +281,7 @@ def run(
     }
     return SectionResult(
         title="Order reduction of the μ controller (thesis §4.6.5)",
-        summary=_summary(what, K, chosen, rp_full, bt_rp),
+        summary=_summary(what, K, chosen, rp_full, bt_rp) + reproduce("order_reduction"),
         figures=figures,
         numbers=numbers,
         comparisons=_comparisons(hsv, K, tried, full, reduced),

@@ -16,6 +16,7 @@ from matplotlib.figure import Figure
 
 from plants.bosch_scara import joint_model, parameters, torsional_mode, uncertain_joint_model
 from plants.bosch_scara.problems import delta_grid_points
+from plants.bosch_scara.sections import reproduce
 from robustctl.plotting import family_bode
 from robustctl.report.section import Comparison, SectionResult, section_logger
 
@@ -247,7 +248,7 @@ def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
     _log(verbose, f"resonance {f_lo:.2f} … {f_hi:.2f} Hz, ζ {z_lo:.4f} … {z_hi:.4f}")
     return SectionResult(
         title="Perturbed open-loop family of the joint-1 servo model",
-        summary=_summary(points, numbers),
+        summary=_summary(points, numbers) + reproduce("plant_family"),
         figures=_figures(family, G.nominal, records),
         numbers=numbers,
         comparisons=[*_comparisons(numbers), *spec_comparisons],

@@ -16,6 +16,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from plants.bosch_scara.designs import robot_core_grids
+from plants.bosch_scara.sections import reproduce
 from robustctl.plotting import inertia_variation, manipulability_map
 from robustctl.report.section import Comparison, SectionResult, section_logger
 from robustctl.robot import Robot, presets, workspace
@@ -287,6 +288,7 @@ def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
         "PUMA numbers, so those comparisons are indicative only."
     )
     _log(verbose, f"done in {time.perf_counter() - t0:.1f} s")
-    return SectionResult(title="Reconfigurable robot core (GKM + RNE)", summary=summary,
+    return SectionResult(title="Reconfigurable robot core (GKM + RNE)",
+                         summary=summary + reproduce("robot_core"),
                          figures=figs, numbers=numbers,
                          comparisons=m_comps + p_comps + b_comps, captions=dict(CAPTIONS))

@@ -22,6 +22,7 @@ from plants.bosch_scara.problems import (
     robust_hinf_design,
     robust_problem,
 )
+from plants.bosch_scara.sections import reproduce
 from robustctl.metrics import loop_metrics, step_metrics
 from robustctl.norms import hinf_norm
 from robustctl.plotting import family_bode, sigma, step_family, weight_vs_sensitivity
@@ -242,5 +243,6 @@ def run(
     w = np.logspace(-3, 4, 300 if quick else 700)
     return SectionResult(
         title="Robust H∞ design on the uncertain joint-1 model (§4.6.2)",
-        summary=_summary(numbers), figures=_figures(designs, families, t, w),
+        summary=_summary(numbers) + reproduce("robust_hinf"),
+        figures=_figures(designs, families, t, w),
         numbers=numbers, comparisons=_comparisons(numbers), captions=dict(CAPTIONS))

@@ -22,6 +22,7 @@ from matplotlib.figure import Figure
 
 from plants.bosch_scara.designs import Designs
 from plants.bosch_scara.problems import robust_problem
+from plants.bosch_scara.sections import reproduce
 from robustctl.mu import robust_analysis, worst_case_gain_curve
 from robustctl.plotting import mu_plot
 from robustctl.report.section import Comparison, SectionResult, section_logger
@@ -216,7 +217,7 @@ def run(
     _log(verbose, f"done in {numbers['seconds']:.1f} s")
     return SectionResult(
         title="μ-analysis of the robust H∞ design (thesis §4.6.2, Figs. 4.19, 4.20, 4.38)",
-        summary=_summary(ra, check, curve),
+        summary=_summary(ra, check, curve) + reproduce("robust_hinf_mu"),
         figures=_figures(ra, curve),
         numbers=numbers,
         comparisons=_comparisons(ra),

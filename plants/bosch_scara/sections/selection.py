@@ -18,6 +18,7 @@ import time
 import numpy as np
 from matplotlib.figure import Figure
 
+from plants.bosch_scara.sections import reproduce
 from robustctl.path_simulation import simulation_verifier
 from robustctl.report.section import Comparison, SectionResult, section_logger
 from robustctl.robot import workspace
@@ -343,6 +344,6 @@ def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
     )
     _log(verbose, f"done in {time.perf_counter() - t0:.1f} s")
     return SectionResult(title="Configuration and control selection (thesis ch. 6)",
-                         summary=summary, figures=figures, numbers=numbers,
+                         summary=summary + reproduce("selection"), figures=figures, numbers=numbers,
                          comparisons=comparisons,
                          captions={k: v for k, v in CAPTIONS.items() if k in figures})

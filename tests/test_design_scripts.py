@@ -1,0 +1,148 @@
+"""The design scripts of ``reports/`` compute what the report sections compute.
+
+The cheap scripts run in quick mode (in this process, with ``runpy``) and their headline numbers
+must equal the section's, bit for bit: both call the same builders of
+:mod:`plants.bosch_scara.problems` and :mod:`plants.bosch_scara.designs`. For the costly ones
+(the D-K iteration, the H∞ design of Fig. 4.17) the synthesis call is intercepted: the script
+and the design function must hand the same generalized plant and the same options to it.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import runpy
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+
+import robustctl as rc
+from plants.bosch_scara import designs as study_designs
+from plants.bosch_scara import problems
+from plants.bosch_scara.report import SECTION_IDS
+
+REPORTS = Path(__file__).resolve().parents[1] / "reports"
+
+
+def _run_script(name: str, out: Path, monkeypatch) -> dict:
+    """Run ``reports/<name>.py --quick --out out``; return its numbers.json.
+
+    The figures are made but not rendered (``savefig`` records the file name instead): drawing
+    them is most of the scripts' time, and the gallery build (``make docs``) renders them.
+    """
+    saved = []
+    monkeypatch.setattr(Figure, "savefig", lambda fig, path, **kw: saved.append(Path(path)))
+    monkeypatch.setattr(sys, "argv", [str(REPORTS / f"{name}.py"), "--quick", "--out", str(out)])
+    runpy.run_path(str(REPORTS / f"{name}.py"), run_name="__main__")
+    assert saved and all(p.parent == out and p.suffix == ".png" for p in saved), saved
+    return json.loads((out / "numbers.json").read_text(encoding="utf-8"))
+
+
+def _section(name: str):
+    return importlib.import_module(f"plants.bosch_scara.sections.{name}").run(
+        quick=True, verbose=False)
+
+
+def _reproduces(result, name: str) -> None:
+    assert result.summary.rstrip().endswith(
+        f"Reproduce: `python reports/{name}.py` (`--quick` for the coarse grids).")
+
+
+def test_every_section_names_its_script():
+    for sid in SECTION_IDS:
+        assert (REPORTS / f"{sid}.py").is_file(), f"no design script for section {sid!r}"
+        source = importlib.util.find_spec(f"plants.bosch_scara.sections.{sid}").origin
+        text = Path(source).read_text(encoding="utf-8")
+        assert f'reproduce("{sid}")' in text or f"Reproduce: `python reports/{sid}.py`" in text
+
+
+def test_robot_core_script_matches_the_section(tmp_path, monkeypatch, capsys):
+    ours = _run_script("robot_core", tmp_path, monkeypatch)
+    res = _section("robot_core")
+    _reproduces(res, "robot_core")
+    n = res.numbers
+    assert ours["abb_mu_max"] == n["manipulability"]["abb"]["mu_max"]
+    assert ours["stanford_mu_max"] == n["manipulability"]["stanford"]["mu_max"]
+    assert ours["puma_M11_ratio"] == n["puma560"]["M11_ratio"]
+    assert ours["bosch_M11_theta2_0"] == n["bosch_scara"]["M11_theta2_0"]
+    assert ours["bosch_M11_theta2_pi2"] == n["bosch_scara"]["M11_theta2_pi2"]
+    assert ours["max_reach_m α2 = π/4"] == n["workspace_twist"]["α2 = π/4"]["max_reach_m"]
+
+
+def test_plant_family_script_matches_the_section(tmp_path, monkeypatch, capsys):
+    ours = _run_script("plant_family", tmp_path, monkeypatch)
+    res = _section("plant_family")
+    _reproduces(res, "plant_family")
+    for key in ("grid_points_per_parameter", "resonance_hz_range", "damping_range",
+                "all_members_one_integrator"):
+        assert ours[key] == res.numbers[key], key
+
+
+def test_nominal_mixsyn_script_matches_the_section(tmp_path, monkeypatch, capsys):
+    ours = _run_script("nominal_mixsyn", tmp_path, monkeypatch)
+    res = _section("nominal_mixsyn")
+    _reproduces(res, "nominal_mixsyn")
+    for n in (1, 2):
+        for key in ("gamma", "ms", "mt", "wc", "pm_deg", "reference_overshoot_pct",
+                    "disturbance_steady_state"):
+            assert ours[f"design{n}"][key] == res.numbers[f"design{n}"][key], (n, key)
+
+
+class _Called(Exception):
+    """Raised by a recorder in place of a costly synthesis."""
+
+
+def _recorder(calls: list):
+    def record(plant, *args, **kwargs):
+        calls.append((plant, args, kwargs))
+        raise _Called
+
+    return record
+
+
+def _same_plant(a, b) -> None:
+    assert (a.nmeas, a.ncon, a.blocks, a.perf_shape) == (b.nmeas, b.ncon, b.blocks, b.perf_shape)
+    for x, y in zip((a.P.A, a.P.B, a.P.C, a.P.D), (b.P.A, b.P.B, b.P.C, b.P.D), strict=True):
+        np.testing.assert_array_equal(x, y)
+
+
+def _same_options(a: dict, b: dict) -> None:
+    a, b = dict(a), dict(b)
+    a.pop("verbose", None), b.pop("verbose", None)
+    assert set(a) == set(b)
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+
+
+def test_mu_synthesis_script_calls_musyn_as_the_design(tmp_path, monkeypatch, capsys):
+    script, design = [], []
+    monkeypatch.setattr(rc, "musyn", _recorder(script))
+    monkeypatch.setattr(study_designs, "musyn", _recorder(design))
+    monkeypatch.setattr(sys, "argv", ["mu_synthesis.py", "--quick", "--out", str(tmp_path)])
+    with pytest.raises(_Called):
+        runpy.run_path(str(REPORTS / "mu_synthesis.py"), run_name="__main__")
+    with pytest.raises(_Called):
+        study_designs.mu_controller(quick=True)
+    (p_script, a_script, k_script), (p_design, a_design, k_design) = script[0], design[0]
+    _same_plant(p_script, p_design)
+    assert a_script == a_design == ()
+    _same_options(k_script, k_design)
+    assert k_script["method"] == "dk" and k_script["max_iter"] == 4  # the quick options
+
+
+def test_robust_hinf_script_synthesises_the_design_problem(tmp_path, monkeypatch, capsys):
+    script, design = [], []
+    monkeypatch.setattr(rc, "hinfsyn", _recorder(script))  # the script's call, not the D search
+    monkeypatch.setattr(sys, "argv", ["robust_hinf.py", "--quick", "--out", str(tmp_path)])
+    with pytest.raises(_Called):
+        runpy.run_path(str(REPORTS / "robust_hinf.py"), run_name="__main__")
+    monkeypatch.setattr(problems, "hinfsyn", _recorder(design))
+    with pytest.raises(_Called):
+        problems.robust_hinf_design(1)  # the report's unscaled design (Designs.robust_hinf)
+    (p_script, a_script, k_script), (p_design, a_design, k_design) = script[0], design[0]
+    _same_plant(p_script, p_design)
+    assert a_script == a_design == ()
+    _same_options(k_script, k_design)
