@@ -146,3 +146,22 @@ def test_robust_hinf_script_synthesises_the_design_problem(tmp_path, monkeypatch
     _same_plant(p_script, p_design)
     assert a_script == a_design == ()
     _same_options(k_script, k_design)
+
+
+def test_robust_hinf_mu_script_analyses_the_section_loop(tmp_path, monkeypatch, capsys):
+    from plants.bosch_scara.sections import robust_hinf_mu
+
+    script, section = [], []
+    monkeypatch.setattr(rc, "robust_analysis", _recorder(script))
+    monkeypatch.setattr(robust_hinf_mu, "robust_analysis", _recorder(section))
+    monkeypatch.setattr(sys, "argv", ["robust_hinf_mu.py", "--quick", "--out", str(tmp_path)])
+    with pytest.raises(_Called):
+        runpy.run_path(str(REPORTS / "robust_hinf_mu.py"), run_name="__main__")
+    with pytest.raises(_Called):
+        robust_hinf_mu.run(quick=True, verbose=False)
+    (n_script, a_script, k_script), (n_section, a_section, k_section) = script[0], section[0]
+    _same_plant(n_script, n_section)  # N = F_l(P, K): same plant, same controller
+    assert a_script == a_section == ()
+    assert k_script.pop("uncertain").names == k_section.pop("uncertain").names
+    _same_options(k_script, k_section)
+    assert k_script["omega"].size == 150  # the quick grid

@@ -61,6 +61,7 @@ __all__ = [
     "mu_options",
     "perturbed_family",
     "robot_core_grids",
+    "robust_hinf_mu_grids",
     "thesis_reduced_controller",
 ]
 
@@ -310,6 +311,18 @@ def robot_core_grids(quick: bool) -> dict[str, int]:
                 "manipulability_samples": 2000}
     return {"workspace_samples": 30000, "map_points": 121, "line_points": 181,
             "manipulability_samples": 20000}
+
+
+def robust_hinf_mu_grids(quick: bool) -> dict:
+    """Grids of the μ-analysis of the §4.6.2 H∞ design (thesis Figs. 4.19, 4.20, 4.38).
+
+    ``omega``: frequencies of the RS/NP/RP bounds (150 quick, 500 full, 10 mrad/s to 1 krad/s);
+    ``omega_wc`` and ``n_levels``: frequencies and uncertainty levels of the worst-case gain
+    curve. The robust_hinf_mu section and ``reports/robust_hinf_mu.py`` both use them.
+    """
+    return {"omega": np.logspace(-2, 3, 150 if quick else 500),
+            "omega_wc": np.logspace(-2, 3, 60 if quick else 150),
+            "n_levels": 7 if quick else 13}
 
 
 def _overrides_key(overrides: Mapping[str, float] | None) -> Hashable:

@@ -20,7 +20,7 @@ import control as ct
 import numpy as np
 from matplotlib.figure import Figure
 
-from plants.bosch_scara.designs import Designs
+from plants.bosch_scara.designs import Designs, robust_hinf_mu_grids
 from plants.bosch_scara.problems import robust_problem
 from plants.bosch_scara.sections import reproduce
 from robustctl.mu import robust_analysis, worst_case_gain_curve
@@ -196,8 +196,8 @@ def run(
     """
     study = Designs() if context is None else context
     t0 = time.perf_counter()
-    omega = np.logspace(-2, 3, 150 if quick else 500)
-    omega_wc = np.logspace(-2, 3, 60 if quick else 150)
+    grids = robust_hinf_mu_grids(quick)
+    omega, omega_wc = grids["omega"], grids["omega_wc"]
     design = study.robust_hinf()
     prob = robust_problem(1)
     N = prob.generalized.close(design.K)
@@ -211,7 +211,7 @@ def run(
         f"worst case: pole {check['pole_re']:.3g} ± {check['pole_im']:.6g}j "
         f"(|Re|/|λ| = {check['re_over_abs']:.2e}), μ frequency {check['omega_mu']:.6g}",
     )
-    curve = worst_case_gain_curve(N, omega=omega_wc, n_levels=7 if quick else 13, verbose=verbose)
+    curve = worst_case_gain_curve(N, omega=omega_wc, n_levels=grids["n_levels"], verbose=verbose)
     numbers = _numbers(design, ra, check, curve, int(omega.size))
     numbers["seconds"] = time.perf_counter() - t0
     _log(verbose, f"done in {numbers['seconds']:.1f} s")
