@@ -165,3 +165,23 @@ def test_robust_hinf_mu_script_analyses_the_section_loop(tmp_path, monkeypatch, 
     assert k_script.pop("uncertain").names == k_section.pop("uncertain").names
     _same_options(k_script, k_section)
     assert k_script["omega"].size == 150  # the quick grid
+
+
+def test_order_reduction_script_reduces_the_sections_controller(tmp_path, monkeypatch, capsys):
+    from plants.bosch_scara.sections import order_reduction
+
+    calls = []
+
+    def mu_controller(**kwargs):
+        calls.append(kwargs)
+        raise _Called
+
+    monkeypatch.setattr(study_designs, "mu_controller", mu_controller)
+    monkeypatch.setattr(sys, "argv", ["order_reduction.py", "--quick", "--out", str(tmp_path)])
+    with pytest.raises(_Called):
+        runpy.run_path(str(REPORTS / "order_reduction.py"), run_name="__main__")
+    with pytest.raises(_Called):
+        order_reduction.run(quick=True, verbose=False)  # through Designs.mu
+    assert [c["quick"] for c in calls] == [True, True]
+    # and both reduce with the one order scan of plants.bosch_scara.designs
+    assert order_reduction.scan is study_designs.scan_orders

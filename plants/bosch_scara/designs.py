@@ -10,7 +10,9 @@ section needs.
 - LPV (§4.6.6): :data:`LPV_WEIGHTS`, :func:`lpv_generalized_plant` of a joint model,
   :func:`lpv_joint` at a parameter point, :func:`lpv_box_plants` on a shrunk box and the
   parameter trajectory :func:`lpv_spiral`.
-- Reduced (§4.6.5): :func:`thesis_reduced_controller`, the order-4 controller the thesis prints.
+- Reduced (§4.6.5): :func:`scan_orders` (Hankel-norm orders until the RP peak is within
+  :data:`RP_TOLERANCE` of the full controller's) and :func:`thesis_reduced_controller`, the
+  order-4 controller the thesis prints.
 
 :class:`Designs` computes each of the costly designs once per instance; the report creates one
 per build (``Report(..., context=...)``) and hands it to the sections, which make their own when
@@ -39,9 +41,11 @@ from plants.bosch_scara.problems import (
 )
 from robustctl.dk import DKResult, musyn
 from robustctl.hinf import performance_weight
+from robustctl.lft import lft_lower
 from robustctl.metrics import LoopMetrics, StepMetrics, loop_metrics, step_metrics
-from robustctl.mu import RobustAnalysis, robust_analysis
-from robustctl.stability import stability
+from robustctl.mu import RobustAnalysis, mussv, robust_analysis
+from robustctl.reduction import Reduction, hankel_norm_approx, hankel_singular_values
+from robustctl.stability import pole_stability, stability
 
 if TYPE_CHECKING:
     from robustctl.lpv import PolytopicSystem
@@ -49,9 +53,13 @@ if TYPE_CHECKING:
 __all__ = [
     "DGK_MAX_ITER",
     "LPV_WEIGHTS",
+    "RP_TOLERANCE",
+    "Candidate",
     "DGKDesign",
     "Designs",
     "MuDesign",
+    "closed_loop_stable",
+    "closed_loop_verdict",
     "dgk_controller",
     "lpv_box_plants",
     "lpv_generalized_plant",
@@ -62,6 +70,8 @@ __all__ = [
     "perturbed_family",
     "robot_core_grids",
     "robust_hinf_mu_grids",
+    "rp_peak",
+    "scan_orders",
     "thesis_reduced_controller",
 ]
 
@@ -323,6 +333,78 @@ def robust_hinf_mu_grids(quick: bool) -> dict:
     return {"omega": np.logspace(-2, 3, 150 if quick else 500),
             "omega_wc": np.logspace(-2, 3, 60 if quick else 150),
             "n_levels": 7 if quick else 13}
+
+
+#: Order-reduction criterion of §4.6.5 in this study: the reduced loop's robust-performance peak
+#: may exceed the full-order one's by at most 2 %
+RP_TOLERANCE = 0.02
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One reduced order tried: its reduction, closed-loop stability and RP peak."""
+
+    order: int
+    reduction: Reduction
+    stable: bool
+    rp_peak: float
+
+    def record(self) -> dict:
+        r = self.reduction
+        return {
+            "order": self.order,
+            "stable": self.stable,
+            "rp_peak_upper": self.rp_peak,
+            "error_hinf": r.error_hinf,
+            "error_lower_bound": r.error_lower_bound,
+            "error_upper_bound": r.error_upper_bound,
+        }
+
+
+def closed_loop_verdict(P: ct.StateSpace, K: ct.StateSpace):
+    """Internal stability of ``F_l(P, K)``: every closed-loop pole left of the axis by more than
+    its rounding band (:mod:`robustctl.stability`); a marginal loop is not accepted."""
+    return pole_stability(lft_lower(P, K).A)
+
+
+def closed_loop_stable(P: ct.StateSpace, K: ct.StateSpace) -> bool:
+    """:func:`closed_loop_verdict`'s ``stable``."""
+    return closed_loop_verdict(P, K).stable
+
+
+def rp_peak(problem: RobustProblem, K: ct.StateSpace, omega: np.ndarray) -> float:
+    """Peak over ``omega`` of the mixed-μ upper bound of ``F_l(P, K)`` for ``diag(Δ, Δp)``."""
+    return float(mussv(lft_lower(problem.P, K), problem.generalized.rp_blocks, omega).peak_upper)
+
+
+def scan_orders(
+    problem: RobustProblem,
+    K: ct.StateSpace,
+    omega: np.ndarray,
+    rp_full: float,
+    *,
+    log: Callable[[str], None] | None = None,
+) -> list[Candidate]:
+    """Hankel-norm approximations of increasing order until one passes the RP criterion.
+
+    Returns every candidate tried; the last one passes (stable and ``rp_peak <= (1 + 2 %)
+    rp_full``, :data:`RP_TOLERANCE`) unless none of the orders below the full one does.
+    ``log`` receives one line per order tried (default: silent).
+    """
+    n_unstable = int(np.count_nonzero(np.isinf(hankel_singular_values(K))))
+    out = []
+    for order in range(max(n_unstable, 1), K.nstates):
+        red = hankel_norm_approx(K, order)
+        verdict = closed_loop_verdict(problem.P, red.reduced)
+        stable = verdict.stable
+        peak = rp_peak(problem, red.reduced, omega) if stable else float("inf")
+        out.append(Candidate(order, red, stable, peak))
+        if log is not None:
+            log(f"order {order}: closed loop {verdict.describe()}; "
+                f"RP peak {peak:.5g} (full {rp_full:.5g})")
+        if stable and peak <= (1 + RP_TOLERANCE) * rp_full:
+            break
+    return out
 
 
 def _overrides_key(overrides: Mapping[str, float] | None) -> Hashable:

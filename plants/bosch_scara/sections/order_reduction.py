@@ -12,33 +12,35 @@ shown beside it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import control as ct
 import numpy as np
 
-from plants.bosch_scara.designs import Designs, thesis_reduced_controller
+from plants.bosch_scara.designs import (
+    RP_TOLERANCE,
+    Candidate,
+    Designs,
+    closed_loop_stable,
+    rp_peak,
+    thesis_reduced_controller,
+)
+from plants.bosch_scara.designs import scan_orders as scan
 from plants.bosch_scara.problems import closed_loops
 from plants.bosch_scara.sections import reproduce
-from robustctl.lft import lft_lower
 from robustctl.metrics import loop_metrics
-from robustctl.mu import mussv, robust_analysis
+from robustctl.mu import robust_analysis
 from robustctl.plotting import bode, hsv_plot, mu_plot, step_family
 from robustctl.reduction import (
     Reduction,
     balanced_truncation,
-    hankel_norm_approx,
     hankel_singular_values,
 )
 from robustctl.report.section import Comparison, SectionResult, section_logger
-from robustctl.stability import pole_stability
 
-__all__ = ["Candidate", "run", "scan_orders"]
+__all__ = ["RP_TOLERANCE", "Candidate", "rp_peak", "run", "scan_orders"]
 
 THESIS_HSV = (2.8699, 0.2860, 0.1735, 0.1193, 0.0061)  # thesis §4.6.5, "SVD(H)"
 THESIS_FULL_ORDER = 13  # thesis §4.6.3 iteration summary
 THESIS_KEPT_ORDER = 4
-RP_TOLERANCE = 0.02  # the reduced loop's RP peak may exceed the full one's by at most 2 %
 SOURCE = "thesis §4.6.5"
 
 
@@ -59,67 +61,11 @@ CAPTIONS = {
 _log = section_logger("order_reduction")
 
 
-@dataclass(frozen=True)
-class Candidate:
-    """One reduced order tried: its reduction, closed-loop stability and RP peak."""
-
-    order: int
-    reduction: Reduction
-    stable: bool
-    rp_peak: float
-
-    def record(self) -> dict:
-        r = self.reduction
-        return {
-            "order": self.order,
-            "stable": self.stable,
-            "rp_peak_upper": self.rp_peak,
-            "error_hinf": r.error_hinf,
-            "error_lower_bound": r.error_lower_bound,
-            "error_upper_bound": r.error_upper_bound,
-        }
-
-
-def closed_loop_verdict(P: ct.StateSpace, K: ct.StateSpace):
-    """Internal stability of ``F_l(P, K)``: every closed-loop pole left of the axis by more than
-    its rounding band (:mod:`robustctl.stability`); a marginal loop is not accepted."""
-    return pole_stability(lft_lower(P, K).A)
-
-
-def closed_loop_stable(P: ct.StateSpace, K: ct.StateSpace) -> bool:
-    """:func:`closed_loop_verdict`'s ``stable``."""
-    return closed_loop_verdict(P, K).stable
-
-
-def rp_peak(problem, K: ct.StateSpace, omega: np.ndarray) -> float:
-    """Peak over ``omega`` of the mixed-μ upper bound of ``F_l(P, K)`` for ``diag(Δ, Δp)``."""
-    return float(mussv(lft_lower(problem.P, K), problem.generalized.rp_blocks, omega).peak_upper)
-
-
 def scan_orders(
     problem, K: ct.StateSpace, omega: np.ndarray, rp_full: float, *, verbose: bool = True
 ) -> list[Candidate]:
-    """Hankel-norm approximations of increasing order until one passes the RP criterion.
-
-    Returns every candidate tried; the last one passes (stable and ``rp_peak <= (1 + 2 %)
-    rp_full``) unless none of the orders below the full one does.
-    """
-    n_unstable = int(np.count_nonzero(np.isinf(hankel_singular_values(K))))
-    out = []
-    for order in range(max(n_unstable, 1), K.nstates):
-        red = hankel_norm_approx(K, order)
-        verdict = closed_loop_verdict(problem.P, red.reduced)
-        stable = verdict.stable
-        peak = rp_peak(problem, red.reduced, omega) if stable else float("inf")
-        out.append(Candidate(order, red, stable, peak))
-        _log(
-            verbose,
-            f"order {order}: closed loop {verdict.describe()}; "
-            f"RP peak {peak:.5g} (full {rp_full:.5g})",
-        )
-        if stable and peak <= (1 + RP_TOLERANCE) * rp_full:
-            break
-    return out
+    """:func:`plants.bosch_scara.designs.scan_orders`, logging each order tried."""
+    return scan(problem, K, omega, rp_full, log=lambda msg: _log(verbose, msg))
 
 
 def _step_grid(plant: ct.StateSpace, K: ct.StateSpace, points: int) -> np.ndarray:
