@@ -167,9 +167,9 @@ def test_robust_hinf_mu_script_analyses_the_section_loop(tmp_path, monkeypatch, 
     assert k_script["omega"].size == 150  # the quick grid
 
 
-def test_order_reduction_script_reduces_the_sections_controller(tmp_path, monkeypatch, capsys):
-    from plants.bosch_scara.sections import order_reduction
-
+@pytest.mark.parametrize("name", ["order_reduction", "hinf_vs_mu"])
+def test_scripts_on_the_mu_controller_take_the_sections_design(name, tmp_path, monkeypatch,
+                                                                capsys):
     calls = []
 
     def mu_controller(**kwargs):
@@ -177,11 +177,19 @@ def test_order_reduction_script_reduces_the_sections_controller(tmp_path, monkey
         raise _Called
 
     monkeypatch.setattr(study_designs, "mu_controller", mu_controller)
-    monkeypatch.setattr(sys, "argv", ["order_reduction.py", "--quick", "--out", str(tmp_path)])
+    monkeypatch.setattr(sys, "argv", [f"{name}.py", "--quick", "--out", str(tmp_path)])
     with pytest.raises(_Called):
-        runpy.run_path(str(REPORTS / "order_reduction.py"), run_name="__main__")
+        runpy.run_path(str(REPORTS / f"{name}.py"), run_name="__main__")
+    section = importlib.import_module(f"plants.bosch_scara.sections.{name}")
     with pytest.raises(_Called):
-        order_reduction.run(quick=True, verbose=False)  # through Designs.mu
+        section.run(quick=True, verbose=False)  # through Designs.mu
     assert [c["quick"] for c in calls] == [True, True]
-    # and both reduce with the one order scan of plants.bosch_scara.designs
+
+
+def test_the_order_scan_and_analysis_options_are_shared():
+    from plants.bosch_scara.sections import order_reduction
+
     assert order_reduction.scan is study_designs.scan_orders
+    omega = study_designs.mu_options(True)["omega"]
+    quick = study_designs.degradation_options(omega, True)
+    assert quick["omega"].size == 14 and quick["n_levels"] == 5

@@ -60,6 +60,7 @@ __all__ = [
     "MuDesign",
     "closed_loop_stable",
     "closed_loop_verdict",
+    "degradation_options",
     "dgk_controller",
     "lpv_box_plants",
     "lpv_generalized_plant",
@@ -321,6 +322,16 @@ def robot_core_grids(quick: bool) -> dict[str, int]:
                 "manipulability_samples": 2000}
     return {"workspace_samples": 30000, "map_points": 121, "line_points": 181,
             "manipulability_samples": 20000}
+
+
+def degradation_options(omega: np.ndarray, quick: bool) -> dict:
+    """``worst_case_gain_curve`` options of the H∞ vs μ comparison (thesis Fig. 4.38).
+
+    Every third frequency of the μ design's grid ``omega`` and 5 uncertainty levels (``quick``),
+    or the whole grid and 12 levels. The hinf_vs_mu section and ``reports/hinf_vs_mu.py`` both
+    use them.
+    """
+    return {"omega": omega[::3] if quick else omega, "n_levels": 5 if quick else 12}
 
 
 def robust_hinf_mu_grids(quick: bool) -> dict:

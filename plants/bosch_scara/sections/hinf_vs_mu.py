@@ -13,8 +13,8 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from plants.bosch_scara.designs import Designs, MuDesign, perturbed_family
-from plants.bosch_scara.problems import Design
+from plants.bosch_scara.designs import Designs, MuDesign, degradation_options, perturbed_family
+from plants.bosch_scara.problems import Design, delta_grid_points
 from plants.bosch_scara.sections import reproduce
 from robustctl.metrics import step_metrics
 from robustctl.mu import RobustAnalysis, robust_analysis, worst_case_gain_curve
@@ -57,10 +57,9 @@ def _analyses(mu: MuDesign, hinf: Design) -> dict[str, RobustAnalysis]:
 
 def _degradation(mu: MuDesign, controllers: dict, quick: bool) -> dict:
     prob = mu.problem
-    omega = mu.omega[::3] if quick else mu.omega
+    options = degradation_options(mu.omega, quick)
     return {
-        label: worst_case_gain_curve(prob.generalized.close(K), omega=omega,
-                                     n_levels=5 if quick else 12)
+        label: worst_case_gain_curve(prob.generalized.close(K), **options)
         for label, K in controllers.items()
     }
 
@@ -249,7 +248,7 @@ def run(
     _log(verbose, "worst-case gain curves")
     curves = _degradation(mu, controllers, quick)
     t = mu.t
-    points = 3 if quick else 5
+    points = delta_grid_points(quick)
     families = {
         label: perturbed_family(K, mu.problem, points, t) for label, K in controllers.items()
     }
