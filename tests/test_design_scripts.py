@@ -193,3 +193,21 @@ def test_the_order_scan_and_analysis_options_are_shared():
     omega = study_designs.mu_options(True)["omega"]
     quick = study_designs.degradation_options(omega, True)
     assert quick["omega"].size == 14 and quick["n_levels"] == 5
+
+
+def test_jm_sensitivity_script_analyses_the_sections_loop(tmp_path, monkeypatch, capsys):
+    from plants.bosch_scara.sections import jm_sensitivity
+
+    script, section = [], []
+    monkeypatch.setattr(rc, "robust_analysis", _recorder(script))
+    monkeypatch.setattr(jm_sensitivity, "robust_analysis", _recorder(section))
+    monkeypatch.setattr(sys, "argv", ["jm_sensitivity.py", "--quick", "--out", str(tmp_path)])
+    with pytest.raises(_Called):
+        runpy.run_path(str(REPORTS / "jm_sensitivity.py"), run_name="__main__")
+    with pytest.raises(_Called):
+        jm_sensitivity.run(quick=True, verbose=False)
+    (n_script, _, k_script), (n_section, _, k_section) = script[0], section[0]
+    _same_plant(n_script, n_section)  # the printed case's robust H∞ loop
+    assert k_script.pop("uncertain").names == k_section.pop("uncertain").names
+    _same_options(k_script, k_section)
+    assert jm_sensitivity.CASES is study_designs.JM_CASES

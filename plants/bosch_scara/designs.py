@@ -52,6 +52,9 @@ if TYPE_CHECKING:
 
 __all__ = [
     "DGK_MAX_ITER",
+    "JM_CASES",
+    "JM_CORRECTED",
+    "JM_PRINTED",
     "LPV_WEIGHTS",
     "RP_TOLERANCE",
     "Candidate",
@@ -62,9 +65,11 @@ __all__ = [
     "closed_loop_verdict",
     "degradation_options",
     "dgk_controller",
+    "jm_settings",
     "lpv_box_plants",
     "lpv_generalized_plant",
     "lpv_joint",
+    "lpv_quadratic_gammas",
     "lpv_spiral",
     "mu_controller",
     "mu_options",
@@ -286,6 +291,26 @@ def lpv_box_plants(scale: float) -> tuple[PolytopicSystem, PolytopicSystem]:
     return plant, gen
 
 
+def lpv_quadratic_gammas(overrides: Mapping[str, float] | None = None) -> dict[str, float]:
+    """Quadratic LPV γ* of the §4.6.6 problem over the full parameter box and at its centre.
+
+    The generalized plants are :func:`lpv_generalized_plant` of the vertices of
+    :func:`~plants.bosch_scara.lpv_joint_model` (``overrides``: fixed joint-model numbers
+    replaced) and of the frozen plant at the box centre; γ* by
+    :func:`robustctl.lpv.lpv_gamma_opt` (one measurement, one control).
+    """
+    from robustctl.lpv import PolytopicSystem, lpv_gamma_opt  # cvxpy: only when asked for
+
+    full = lpv_joint_model(1, overrides=overrides)
+    gen = PolytopicSystem([lpv_generalized_plant(v) for v in full.vertices], full.params,
+                          full.names)
+    c = full.centre
+    centre_plant = joint_model(1, JL=1 / c[0], FvL=c[1] / c[0], overrides=overrides)
+    centre = PolytopicSystem([lpv_generalized_plant(centre_plant)], [c], full.names)
+    return {"gamma_opt_full_box": lpv_gamma_opt(gen, 1, 1),
+            "gamma_opt_centre": lpv_gamma_opt(centre, 1, 1)}
+
+
 def lpv_spiral(centre, halfwidth) -> Callable[[float], np.ndarray]:
     """Thesis Eq. 137: ``p(t) = c + h ⊙ e^(−4t) (cos 100t, sin 100t)``."""
     c, h = np.asarray(centre, dtype=float), np.asarray(halfwidth, dtype=float)
@@ -332,6 +357,29 @@ def degradation_options(omega: np.ndarray, quick: bool) -> dict:
     use them.
     """
     return {"omega": omega[::3] if quick else omega, "n_levels": 5 if quick else 12}
+
+
+#: Motor inertia Jm1 of thesis Table A.1 as printed, and the suspected misprint
+#: (docs/models/bosch_scara.md §Corrections) [kg m²]
+JM_PRINTED, JM_CORRECTED = 1.075e-2, 1.075e-4
+#: case id -> overrides of the joint-1 model (``None``: the default model, printed Jm1)
+JM_CASES = {"printed": None, "suspected": {"Jm": JM_CORRECTED}}
+
+
+def jm_settings(quick: bool) -> dict:
+    """Grids of the Jm1 sensitivity check (jm_sensitivity section, reports/jm_sensitivity.py).
+
+    ``mu_omega``: frequencies of the μ-analysis of the §4.6.2 H∞ design; ``dk_omega`` and
+    ``dk_max_iter``: the short D-K iteration (on the μ-synthesis section's span, which reaches
+    the 1.8 krad/s current-loop pole); ``dk_recheck``: re-analyse its best controller on the
+    union of both grids (full mode).
+    """
+    return {
+        "mu_omega": np.logspace(-2, 3, 80 if quick else 400),
+        "dk_omega": np.logspace(-2, 4, 30 if quick else 60),
+        "dk_max_iter": 1 if quick else 4,
+        "dk_recheck": not quick,
+    }
 
 
 def robust_hinf_mu_grids(quick: bool) -> dict:

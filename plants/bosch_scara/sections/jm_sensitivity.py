@@ -26,8 +26,15 @@ import control as ct
 import numpy as np
 from matplotlib.figure import Figure
 
-from plants.bosch_scara import joint_model, lpv_joint_model, parameters
-from plants.bosch_scara.designs import Designs, lpv_generalized_plant
+from plants.bosch_scara import joint_model, parameters
+from plants.bosch_scara.designs import JM_CASES as CASES
+from plants.bosch_scara.designs import (
+    JM_CORRECTED,
+    JM_PRINTED,
+    Designs,
+    jm_settings,
+    lpv_quadratic_gammas,
+)
 from plants.bosch_scara.problems import (
     mixsyn_weight,
     robust_problem,
@@ -35,18 +42,12 @@ from plants.bosch_scara.problems import (
 )
 from plants.bosch_scara.sections import reproduce
 from robustctl.dk import musyn
-from robustctl.lpv import PolytopicSystem
-from robustctl.lpv.synthesis import lpv_gamma_opt
 from robustctl.mu import robust_analysis
 from robustctl.plotting import bode, mu_plot, weight_vs_sensitivity
 from robustctl.report.section import Comparison, SectionResult, section_logger
 
 __all__ = ["CASES", "JM_CORRECTED", "JM_PRINTED", "THESIS", "case_numbers", "run"]
 
-#: Thesis Table A.1 as printed, and the suspected misprint (docs/models/bosch_scara.md) [kg m²]
-JM_PRINTED, JM_CORRECTED = 1.075e-2, 1.075e-4
-#: case id -> overrides of the joint-1 model (``None``: the default model, printed Jm1)
-CASES = {"printed": None, "suspected": {"Jm": JM_CORRECTED}}
 LABELS = {"printed": "Jm1 = 1.075e-2 (printed)", "suspected": "Jm1 = 1.075e-4 (suspected)"}
 
 #: Thesis printed values (docs/models/bosch_scara.md): §4.6.1 designs (γ, ‖S‖∞, ‖T‖∞, ωc),
@@ -71,16 +72,6 @@ CAPTIONS = {
 
 
 _log = section_logger("jm_sensitivity")
-
-
-def _settings(quick: bool) -> dict:
-    return {
-        "mu_omega": np.logspace(-2, 3, 80 if quick else 400),
-        # the μ-synthesis section's grid: it spans the 1.8 krad/s current-loop pole
-        "dk_omega": np.logspace(-2, 4, 30 if quick else 60),
-        "dk_max_iter": 1 if quick else 4,
-        "dk_recheck": not quick,
-    }
 
 
 def open_loop(overrides) -> dict:
@@ -185,18 +176,6 @@ def _dgk(overrides, study: Designs) -> dict:
     }
 
 
-def _lpv(overrides) -> dict:
-    """Quadratic γ* over the full parameter box and at its centre (the LPV section's plant)."""
-    full = lpv_joint_model(1, overrides=overrides)
-    gen = PolytopicSystem([lpv_generalized_plant(v) for v in full.vertices], full.params,
-                          full.names)
-    c = full.centre
-    centre_plant = joint_model(1, JL=1 / c[0], FvL=c[1] / c[0], overrides=overrides)
-    centre = PolytopicSystem([lpv_generalized_plant(centre_plant)], [c], full.names)
-    return {"gamma_opt_full_box": lpv_gamma_opt(gen, 1, 1),
-            "gamma_opt_centre": lpv_gamma_opt(centre, 1, 1)}
-
-
 def case_numbers(
     case: str, *, quick: bool = False, verbose: bool = False, study: Designs | None = None
 ) -> tuple[dict, dict]:
@@ -206,7 +185,7 @@ def case_numbers(
     :class:`~plants.bosch_scara.designs.Designs`), so the printed case reuses the other
     sections' designs within a build.
     """
-    overrides, cfg = CASES[case], _settings(quick)
+    overrides, cfg = CASES[case], jm_settings(quick)
     study = Designs() if study is None else study
     t0 = time.perf_counter()
     nums = {"open_loop": open_loop(overrides)}
@@ -215,7 +194,7 @@ def case_numbers(
     nums["robust"], ra = _robust(overrides, cfg["mu_omega"], study)
     nums["dk"] = _dk(overrides, cfg["dk_omega"], cfg["dk_max_iter"],
                      cfg["mu_omega"] if cfg["dk_recheck"] else None)
-    nums["lpv"] = _lpv(overrides)
+    nums["lpv"] = lpv_quadratic_gammas(overrides)
     if case == "suspected" and not quick:
         nums["dgk"] = _dgk(overrides, study)
     nums["seconds"] = time.perf_counter() - t0
@@ -432,7 +411,7 @@ def run(
         cases[case], objects[case] = case_numbers(case, quick=quick, verbose=verbose,
                                                   study=study)
     verdict = verdicts(cases)
-    cfg = _settings(quick)
+    cfg = jm_settings(quick)
     numbers = {
         f"Jm_{case}": nums for case, nums in cases.items()
     } | {
