@@ -211,3 +211,26 @@ def test_jm_sensitivity_script_analyses_the_sections_loop(tmp_path, monkeypatch,
     assert k_script.pop("uncertain").names == k_section.pop("uncertain").names
     _same_options(k_script, k_section)
     assert jm_sensitivity.CASES is study_designs.JM_CASES
+
+
+def test_lpv_script_designs_on_the_sections_box(tmp_path, monkeypatch, capsys):
+    # γ* is faked (1.0 everywhere: the first box of the scan qualifies) and the synthesis is
+    # intercepted, so no LMI is solved; both must hand the same vertex plants to lpv_hinfsyn
+    import robustctl.lpv as lpv
+    from plants.bosch_scara.sections import lpv as section
+
+    script, design = [], []
+    for module, calls in ((lpv, script), (section, design)):
+        monkeypatch.setattr(module, "lpv_gamma_opt", lambda *a, **k: 1.0)
+        monkeypatch.setattr(module, "lpv_hinfsyn", _recorder(calls))
+    monkeypatch.setattr(sys, "argv", ["lpv.py", "--quick", "--out", str(tmp_path)])
+    with pytest.raises(_Called):
+        runpy.run_path(str(REPORTS / "lpv.py"), run_name="__main__")
+    with pytest.raises(_Called):
+        section.run(quick=True, verbose=False)
+    (g_script, a_script, _), (g_section, a_section, _) = script[0], design[0]
+    assert a_script == a_section == (1, 1)
+    np.testing.assert_array_equal(g_script.params, g_section.params)
+    for v, w in zip(g_script.vertices, g_section.vertices, strict=True):
+        for x, y in zip((v.A, v.B, v.C, v.D), (w.A, w.B, w.C, w.D), strict=True):
+            np.testing.assert_array_equal(x, y)
