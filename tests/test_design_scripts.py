@@ -234,3 +234,27 @@ def test_lpv_script_designs_on_the_sections_box(tmp_path, monkeypatch, capsys):
     for v, w in zip(g_script.vertices, g_section.vertices, strict=True):
         for x, y in zip((v.A, v.B, v.C, v.D), (w.A, w.B, w.C, w.D), strict=True):
             np.testing.assert_array_equal(x, y)
+
+
+def test_nonlinear_script_simulates_as_the_section(tmp_path, monkeypatch, capsys):
+    from plants.bosch_scara.sections import nonlinear_control as section
+
+    script, design = [], []
+    monkeypatch.setattr(rc, "simulate", _recorder(script))
+    monkeypatch.setattr(section, "simulate", _recorder(design))
+    monkeypatch.setattr(sys, "argv", ["nonlinear_control.py", "--quick", "--out", str(tmp_path)])
+    with pytest.raises(_Called):
+        runpy.run_path(str(REPORTS / "nonlinear_control.py"), run_name="__main__")
+    with pytest.raises(_Called):
+        section.run(quick=True, verbose=False)
+    (rob_s, a_s, k_s), (rob_d, a_d, k_d) = script[0], design[0]  # PD-gravity on the RR arm
+    assert rob_s.name == rob_d.name and rob_s.n == rob_d.n == 2
+    law_s, ref_s, span_s = a_s
+    law_d, ref_d, span_d = a_d
+    assert type(law_s) is type(law_d) and span_s == span_d == (0.0, 0.3)
+    t = np.linspace(0.0, 0.3, 7)
+    np.testing.assert_array_equal(ref_s(t).q, ref_d(t).q)
+    q, qd = np.array([0.2, -0.1]), np.array([0.3, 0.4])  # same gains: same torque
+    np.testing.assert_array_equal(law_s.torque(0.1, q, qd, ref_s(0.1)),
+                                  law_d.torque(0.1, q, qd, ref_d(0.1)))
+    assert k_s == k_d
