@@ -258,3 +258,21 @@ def test_nonlinear_script_simulates_as_the_section(tmp_path, monkeypatch, capsys
     np.testing.assert_array_equal(law_s.torque(0.1, q, qd, ref_s(0.1)),
                                   law_d.torque(0.1, q, qd, ref_d(0.1)))
     assert k_s == k_d
+
+
+def test_selection_script_ranks_the_sections_candidates(tmp_path, monkeypatch, capsys):
+    from plants.bosch_scara.sections import selection as section
+
+    script, design = [], []
+    monkeypatch.setattr(rc, "select_configuration", _recorder(script))
+    monkeypatch.setattr(section, "select_configuration", _recorder(design))
+    monkeypatch.setattr(sys, "argv", ["selection.py", "--quick", "--out", str(tmp_path)])
+    with pytest.raises(_Called):
+        runpy.run_path(str(REPORTS / "selection.py"), run_name="__main__")
+    with pytest.raises(_Called):
+        section.run(quick=True, verbose=False)
+    (task_s, (cands_s,), _), (task_d, (cands_d,), _) = script[0], design[0]
+    assert task_s.name == task_d.name == "two_circles"
+    np.testing.assert_array_equal(task_s.points, task_d.points)
+    assert [c.name for c in cands_s] == [c.name for c in cands_d]
+    assert len(cands_s) == 16  # quick: 8 structures × 1 scale × 2 base offsets

@@ -45,6 +45,7 @@ from robustctl.lft import lft_lower
 from robustctl.metrics import LoopMetrics, StepMetrics, loop_metrics, step_metrics
 from robustctl.mu import RobustAnalysis, mussv, robust_analysis
 from robustctl.reduction import Reduction, hankel_norm_approx, hankel_singular_values
+from robustctl.selection import Task, circle_points
 from robustctl.stability import pole_stability, stability
 
 if TYPE_CHECKING:
@@ -57,6 +58,8 @@ __all__ = [
     "JM_PRINTED",
     "LPV_WEIGHTS",
     "RP_TOLERANCE",
+    "SELECTION_CYLINDERS",
+    "SELECTION_LINE",
     "Candidate",
     "DGKDesign",
     "Designs",
@@ -66,6 +69,7 @@ __all__ = [
     "degradation_options",
     "dgk_controller",
     "jm_settings",
+    "line_task",
     "lpv_box_plants",
     "lpv_generalized_plant",
     "lpv_joint",
@@ -78,7 +82,9 @@ __all__ = [
     "robust_hinf_mu_grids",
     "rp_peak",
     "scan_orders",
+    "selection_options",
     "thesis_reduced_controller",
+    "two_circles_task",
 ]
 
 T = TypeVar("T")
@@ -464,6 +470,41 @@ def scan_orders(
         if stable and peak <= (1 + RP_TOLERANCE) * rp_full:
             break
     return out
+
+
+#: §6.3.1: cylinders of radius 0.10 m centred here; the tool circles them at radius 0.20 m
+SELECTION_CYLINDERS = ((-0.25, 0.25, -0.5), (-0.25, 0.25, 0.0))
+#: §6.3.2: start and end positions of the line [m]
+SELECTION_LINE = ((0.4064, 0.5, 0.3303), (0.8032, 0.5, 0.3302))
+
+
+def two_circles_task(points: int) -> Task:
+    """§6.3.1: the lower circle, a vertical line up, the upper circle (``points`` per circle)."""
+    lower = circle_points(SELECTION_CYLINDERS[0], 0.2, points)
+    upper = circle_points(SELECTION_CYLINDERS[1], 0.2, points)
+    rise = np.linspace(lower[-1], upper[0], max(3, points // 3))[1:-1]
+    return Task("two_circles", np.vstack([lower, rise, upper]), space="cartesian",
+                duration=10.0)
+
+
+def line_task(samples: int) -> Task:
+    """§6.3.2: the two poses, joined in joint space."""
+    return Task("line", np.array(SELECTION_LINE), space="joint", duration=5.0, samples=samples)
+
+
+def selection_options(quick: bool) -> dict:
+    """Sizes of the chapter-6 selection (the selection section and ``reports/selection.py``).
+
+    ``scales``, ``base_offsets``: the D-H ranges of :func:`robustctl.dh_candidates` (§6.1.1);
+    ``circle_points`` per circle of :func:`two_circles_task`; ``line_samples`` of
+    :func:`line_task`; ``simulation_points`` of the simulated control check (quick reports
+    simulate the line task only); ``workspace_samples`` of the line task's workspace figure.
+    """
+    if quick:
+        return {"scales": (2.0,), "base_offsets": (0.0, -0.5), "circle_points": 12,
+                "line_samples": 30, "simulation_points": 101, "workspace_samples": 2000}
+    return {"scales": (1.0, 1.5, 2.0), "base_offsets": (0.0, -0.5), "circle_points": 40,
+            "line_samples": 100, "simulation_points": 401, "workspace_samples": 10000}
 
 
 def _overrides_key(overrides: Mapping[str, float] | None) -> Hashable:

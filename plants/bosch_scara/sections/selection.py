@@ -18,6 +18,7 @@ import time
 import numpy as np
 from matplotlib.figure import Figure
 
+from plants.bosch_scara.designs import line_task, selection_options, two_circles_task
 from plants.bosch_scara.sections import reproduce
 from robustctl.path_simulation import simulation_verifier
 from robustctl.report.section import Comparison, SectionResult, section_logger
@@ -26,7 +27,6 @@ from robustctl.selection import (
     Candidate,
     ConfigurationRanking,
     Task,
-    circle_points,
     dh_candidates,
     select_configuration,
     select_control,
@@ -38,10 +38,6 @@ __all__ = ["line_task", "run", "two_circles_task"]
 
 _log = section_logger("selection")
 
-#: §6.3.1: cylinders of radius 0.10 m centred here; the tool circles them at radius 0.20 m
-CYLINDERS = ((-0.25, 0.25, -0.5), (-0.25, 0.25, 0.0))
-#: §6.3.2: start and end positions of the line [m]
-LINE = ((0.4064, 0.5, 0.3303), (0.8032, 0.5, 0.3302))
 THESIS_CHOICE = {"two_circles": "RRR", "line": "RRT"}
 KNOWLEDGE = (("immeasurable", False), ("measurable", False), ("known", False),
              ("unknown", False), ("unknown", True))
@@ -63,20 +59,6 @@ CAPTIONS = {
                                "of the selected control method (and of computed torque when "
                                "it differs) on the nonlinear robot.",
 }
-
-
-def two_circles_task(points: int) -> Task:
-    """§6.3.1: the lower circle, a vertical line up, the upper circle (``points`` per circle)."""
-    lower = circle_points(CYLINDERS[0], 0.2, points)
-    upper = circle_points(CYLINDERS[1], 0.2, points)
-    rise = np.linspace(lower[-1], upper[0], max(3, points // 3))[1:-1]
-    return Task("two_circles", np.vstack([lower, rise, upper]), space="cartesian",
-                duration=10.0)
-
-
-def line_task(samples: int) -> Task:
-    """§6.3.2: the two poses, joined in joint space."""
-    return Task("line", np.array(LINE), space="joint", duration=5.0, samples=samples)
 
 
 def _rpy(T: np.ndarray) -> np.ndarray:
@@ -268,10 +250,10 @@ def _tracking_figure(name: str, runs: dict) -> Figure:
 def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
     """Run the selection section (quick: fewer D-H values and path samples)."""
     t0 = time.perf_counter()
-    scales = (2.0,) if quick else (1.0, 1.5, 2.0)
-    candidates = dh_candidates(scales=scales, base_offsets=(0.0, -0.5))
-    tasks = {"two_circles": two_circles_task(12 if quick else 40),
-             "line": line_task(30 if quick else 100)}
+    opts = selection_options(quick)
+    candidates = dh_candidates(scales=opts["scales"], base_offsets=opts["base_offsets"])
+    tasks = {"two_circles": two_circles_task(opts["circle_points"]),
+             "line": line_task(opts["line_samples"])}
     figures, numbers, comparisons, texts = {}, {"quick": quick}, [], []
     for key, task in tasks.items():
         _log(verbose, f"{task.name}: {len(candidates)} candidate configurations")
@@ -281,7 +263,8 @@ def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
         rows = _ranking_rows(ranking, 8)
         # quick: only the (shorter) line task is simulated, to keep the section within budget
         simulated = not quick or key == "line"
-        ctrl, runs = _control(ranking, q, task, (101 if quick else 401) if simulated else None)
+        ctrl, runs = _control(ranking, q, task,
+                              opts["simulation_points"] if simulated else None)
         if runs:
             figures[f"{key}_simulated_tracking"] = _tracking_figure(chosen.name, runs)
         # the figures show the thesis's structure (its best feasible candidate here), so that
@@ -300,7 +283,7 @@ def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
             numbers[key]["path_error_max_m"] = float(
                 np.max(np.linalg.norm(T[:, :3, 3] - task.points, axis=1)))
         else:
-            figures |= _line_figures(task, shown, q_shown, 2000 if quick else 10000)
+            figures |= _line_figures(task, shown, q_shown, opts["workspace_samples"])
             a, b = task.points
             chord = (b - a) / np.linalg.norm(b - a)
             rel = T[:, :3, 3] - a
@@ -322,7 +305,7 @@ def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
     dev = numbers["line"]["chord_deviation_max_m"]
     summary = (
         "The chapter-6 algorithm (Fig. 6.3) on the two tasks of §6.3. Candidates: the eight "
-        f"hybrid-joint structures × D-H length scales {list(scales)} × base offsets "
+        f"hybrid-joint structures × D-H length scales {list(opts['scales'])} × base offsets "
         "[0, −0.5] m (the internal loops of §6.1.1), each evaluated as one task of a "
         "`robustctl.sweep` (any executor). Feasible = every sample reached by inverse "
         "kinematics (1 µm) with no singular pose; ranked by the mean Jacobian condition number "
