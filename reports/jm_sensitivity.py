@@ -79,8 +79,8 @@ for case, overrides in JM_CASES.items():
           f"0.97512), LPV γ* {n['lpv']['gamma_opt_full_box']:.4g}")
 
 # %%
-# Figures: the open loops, design 1's |S| and |T| against 1/|wP1|, and the μ bounds of the
-# robust H∞ design for both values of Jm1.
+# Figures: the open loops, design 1's ``|S|`` and ``|T|`` against ``1/|wP1|``, and the μ
+# bounds of the robust H∞ design for both values of Jm1.
 labels = {"printed": "Jm1 = 1.075e-2 (printed)", "suspected": "Jm1 = 1.075e-4 (suspected)"}
 w = np.logspace(-2, 4, 400 if args.quick else 1000)
 ws = np.logspace(-4, 4, 300 if args.quick else 800)

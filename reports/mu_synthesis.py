@@ -63,8 +63,8 @@ print(f"μ_RS {numbers['rs']['peak_upper']:.4g}, μ_NP {numbers['np']['peak_uppe
       f"{numbers['family_all_stable']}, max overshoot {numbers['family_max_overshoot_pct']:.1f} %")
 
 # %%
-# Figures: the D-K history, |S| against 1/|Wp| (Fig. 4.24), μ_RS (Fig. 4.25), μ_NP and μ_RP
-# (Fig. 4.26), the closed-loop family and its reference steps (Figs. 4.29–4.30).
+# Figures: the D-K history, ``|S|`` against ``1/|Wp|`` (Fig. 4.24), μ_RS (Fig. 4.25), μ_NP
+# and μ_RP (Fig. 4.26), the closed-loop family and its reference steps (Figs. 4.29–4.30).
 w = np.logspace(-2, 4, 200 if args.quick else 500)
 figures = {
     "dk_iterations": plotting.dk_history(dk, design="μ controller"),

@@ -57,7 +57,7 @@ for n in (1, 2):
                              "disturbance_steady_state": dist.steady_state}
 
 # %%
-# Figures: |S| against 1/|wP| (thesis Fig. 4.11) and the step responses (Fig. 4.12).
+# Figures: ``|S|`` against ``1/|wP|`` (thesis Fig. 4.11) and the step responses (Fig. 4.12).
 omega = np.logspace(-4, 4, 300 if args.quick else 800)
 figures = {}
 for n, d in designs.items():

@@ -71,8 +71,8 @@ for label, res in results.items():
           f"{n['family_max_overshoot_pct']:.1f} % (thesis: ≤ 20 %)")
 
 # %%
-# Figures: σ of the closed loop (Fig. 4.16), |S| against 1/|Wp| (Fig. 4.18), the closed-loop
-# family and its reference and load-torque steps (Figs. 4.21–4.23).
+# Figures: σ of the closed loop (Fig. 4.16), ``|S|`` against ``1/|Wp|`` (Fig. 4.18), the
+# closed-loop family and its reference and load-torque steps (Figs. 4.21–4.23).
 w = np.logspace(-3, 4, 300 if args.quick else 700)
 N = results["thesis formulation"].CL
 nominal = {label: closed_loops(plant, res.K) for label, res in results.items()}
