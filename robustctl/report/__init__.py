@@ -2,7 +2,7 @@
 
 ``SectionResult``/``Comparison`` are what a study section returns; ``Report`` runs an ordered list
 of sections into ``index.html``, ``report.md``, ``results.json`` and ``figures/``;
-``run_section_script`` runs one section as a design script (``reports/<id>.py``).
+``run_section_script`` runs one section from the command line (figures, numbers.json, table).
 """
 
 from .builder import Report, SectionFailed

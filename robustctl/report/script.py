@@ -1,8 +1,9 @@
 """Run one study section as a design script: ``python reports/<id>.py [--quick] [--out DIR]``.
 
-The design scripts in ``reports/`` are thin wrappers around :func:`run_section_script`: it runs the
-section, writes ``DIR/figures/*.png`` and ``DIR/numbers.json`` and prints the comparison of our
-numbers with the thesis's on stdout.
+:func:`run_section_script` gives a report section a command line of its own: it runs the section,
+writes ``DIR/figures/*.png`` and ``DIR/numbers.json`` and prints the comparison of our numbers
+with the reference's on stdout. (The Bosch SCARA study's scripts in ``reports/`` are written
+out as plain design code instead, so that they can be read and copied.)
 """
 
 from __future__ import annotations
