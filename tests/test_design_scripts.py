@@ -3,13 +3,15 @@
 The cheap scripts run in quick mode (in this process, with ``runpy``) and their headline numbers
 must equal the section's, bit for bit: both call the same builders of
 :mod:`plants.bosch_scara.problems` and :mod:`plants.bosch_scara.designs`. For the costly ones
-(the D-K iteration, the H∞ design of Fig. 4.17) the synthesis call is intercepted: the script
-and the design function must hand the same generalized plant and the same options to it.
+(H∞ of Fig. 4.17, D-K, the μ-analyses, the LPV LMIs, the simulations, the configuration
+ranking) the first costly call is intercepted: the script and the section must hand the same
+plant (or task) and the same options to it.
 """
 
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import json
 import runpy
 import sys
@@ -57,6 +59,15 @@ def test_every_section_names_its_script():
         source = importlib.util.find_spec(f"plants.bosch_scara.sections.{sid}").origin
         text = Path(source).read_text(encoding="utf-8")
         assert f'reproduce("{sid}")' in text or f"Reproduce: `python reports/{sid}.py`" in text
+
+
+def test_every_script_is_written_out_design_code():
+    for script in sorted(REPORTS.glob("*.py")):
+        text = script.read_text(encoding="utf-8")
+        lines = text.count("\n")
+        assert 60 <= lines <= 150, f"{script.name}: {lines} lines"
+        assert "run_section_script" not in text and "sections import run" not in text
+        assert text.startswith('"""') and "Run: python reports/" in text  # the gallery title
 
 
 def test_robot_core_script_matches_the_section(tmp_path, monkeypatch, capsys):
