@@ -10,7 +10,9 @@ section needs.
 - LPV (§4.6.6): :data:`LPV_WEIGHTS`, :func:`lpv_generalized_plant` of a joint model,
   :func:`lpv_joint` at a parameter point, :func:`lpv_box_plants` on a shrunk box and the
   parameter trajectory :func:`lpv_spiral`.
-- Reduced (§4.6.5): :func:`thesis_reduced_controller`, the order-4 controller the thesis prints.
+- Reduced (§4.6.5): :func:`scan_orders` (Hankel-norm orders until the RP peak is within
+  :data:`RP_TOLERANCE` of the full controller's) and :func:`thesis_reduced_controller`, the
+  order-4 controller the thesis prints.
 
 :class:`Designs` computes each of the costly designs once per instance; the report creates one
 per build (``Report(..., context=...)``) and hands it to the sections, which make their own when
@@ -39,27 +41,50 @@ from plants.bosch_scara.problems import (
 )
 from robustctl.dk import DKResult, musyn
 from robustctl.hinf import performance_weight
+from robustctl.lft import lft_lower
 from robustctl.metrics import LoopMetrics, StepMetrics, loop_metrics, step_metrics
-from robustctl.mu import RobustAnalysis, robust_analysis
-from robustctl.stability import stability
+from robustctl.mu import RobustAnalysis, mussv, robust_analysis
+from robustctl.reduction import Reduction, hankel_norm_approx, hankel_singular_values
+from robustctl.selection import Task, circle_points
+from robustctl.stability import pole_stability, stability
 
 if TYPE_CHECKING:
     from robustctl.lpv import PolytopicSystem
 
 __all__ = [
     "DGK_MAX_ITER",
+    "JM_CASES",
+    "JM_CORRECTED",
+    "JM_PRINTED",
     "LPV_WEIGHTS",
+    "RP_TOLERANCE",
+    "SELECTION_CYLINDERS",
+    "SELECTION_LINE",
+    "Candidate",
     "DGKDesign",
     "Designs",
     "MuDesign",
+    "closed_loop_stable",
+    "closed_loop_verdict",
+    "degradation_options",
     "dgk_controller",
+    "jm_settings",
+    "line_task",
     "lpv_box_plants",
     "lpv_generalized_plant",
     "lpv_joint",
+    "lpv_quadratic_gammas",
     "lpv_spiral",
     "mu_controller",
+    "mu_options",
     "perturbed_family",
+    "robot_core_grids",
+    "robust_hinf_mu_grids",
+    "rp_peak",
+    "scan_orders",
+    "selection_options",
     "thesis_reduced_controller",
+    "two_circles_task",
 ]
 
 T = TypeVar("T")
@@ -111,6 +136,22 @@ def _mu_grid(quick: bool) -> np.ndarray:
     return np.logspace(-2, 4, 40 if quick else 90)
 
 
+def mu_options(quick: bool) -> dict:
+    """The ``musyn`` options of the §4.6.3 μ controller: ``omega``, ``max_iter``, ``method``.
+
+    Complex D-K (``method="dk"``) on 40 frequencies with at most 4 D-K steps (``quick``) or on
+    90 with at most 10. :func:`mu_controller` and ``reports/mu_synthesis.py`` both call
+    ``musyn(robust_problem(1).generalized, **mu_options(quick))``.
+
+    Examples
+    --------
+    >>> opts = mu_options(True)
+    >>> opts["omega"].size, opts["max_iter"], opts["method"]
+    (40, 4, 'dk')
+    """
+    return {"omega": _mu_grid(quick), "max_iter": 4 if quick else 10, "method": "dk"}
+
+
 def mu_controller(*, quick: bool = False, verbose: bool = False) -> MuDesign:
     """The joint-1 μ controller of thesis §4.6.3, by D-K iteration on :func:`robust_problem`.
 
@@ -124,10 +165,10 @@ def mu_controller(*, quick: bool = False, verbose: bool = False) -> MuDesign:
     True
     """
     prob = robust_problem(1)
-    omega = _mu_grid(quick)
+    options = mu_options(quick)
+    omega = options["omega"]
     t0 = time.perf_counter()
-    dk = musyn(prob.generalized, omega=omega, max_iter=4 if quick else 10, method="dk",
-               verbose=verbose)
+    dk = musyn(prob.generalized, **options, verbose=verbose)
     seconds = time.perf_counter() - t0
     analysis = robust_analysis(prob.generalized.close(dk.K), omega=omega,
                                uncertain=prob.uncertain)
@@ -256,6 +297,26 @@ def lpv_box_plants(scale: float) -> tuple[PolytopicSystem, PolytopicSystem]:
     return plant, gen
 
 
+def lpv_quadratic_gammas(overrides: Mapping[str, float] | None = None) -> dict[str, float]:
+    """Quadratic LPV γ* of the §4.6.6 problem over the full parameter box and at its centre.
+
+    The generalized plants are :func:`lpv_generalized_plant` of the vertices of
+    :func:`~plants.bosch_scara.lpv_joint_model` (``overrides``: fixed joint-model numbers
+    replaced) and of the frozen plant at the box centre; γ* by
+    :func:`robustctl.lpv.lpv_gamma_opt` (one measurement, one control).
+    """
+    from robustctl.lpv import PolytopicSystem, lpv_gamma_opt  # cvxpy: only when asked for
+
+    full = lpv_joint_model(1, overrides=overrides)
+    gen = PolytopicSystem([lpv_generalized_plant(v) for v in full.vertices], full.params,
+                          full.names)
+    c = full.centre
+    centre_plant = joint_model(1, JL=1 / c[0], FvL=c[1] / c[0], overrides=overrides)
+    centre = PolytopicSystem([lpv_generalized_plant(centre_plant)], [c], full.names)
+    return {"gamma_opt_full_box": lpv_gamma_opt(gen, 1, 1),
+            "gamma_opt_centre": lpv_gamma_opt(centre, 1, 1)}
+
+
 def lpv_spiral(centre, halfwidth) -> Callable[[float], np.ndarray]:
     """Thesis Eq. 137: ``p(t) = c + h ⊙ e^(−4t) (cos 100t, sin 100t)``."""
     c, h = np.asarray(centre, dtype=float), np.asarray(halfwidth, dtype=float)
@@ -277,6 +338,173 @@ def thesis_reduced_controller() -> ct.StateSpace:
     )
     Ck = 1e3 * np.array([[2.51310707644, -0.29103575422, -0.00129673347, -0.00008032023]])
     return ct.ss(Ak, Bk, Ck, [[0.00567015468]])
+
+
+def robot_core_grids(quick: bool) -> dict[str, int]:
+    """Sample and grid sizes of the robot-core analyses (thesis chapters 2–3).
+
+    ``workspace_samples`` random joint samples per workspace (Figs. 2.4–2.5), ``map_points`` per
+    axis of the manipulability and inertia maps (Figs. 2.6–2.7, 3.10–3.13), ``line_points`` on
+    the θ2 line of the Bosch SCARA inertia and ``manipulability_samples`` random PUMA 560 poses.
+    The robot_core section and ``reports/robot_core.py`` both take their sizes from here.
+    """
+    if quick:
+        return {"workspace_samples": 3000, "map_points": 41, "line_points": 61,
+                "manipulability_samples": 2000}
+    return {"workspace_samples": 30000, "map_points": 121, "line_points": 181,
+            "manipulability_samples": 20000}
+
+
+def degradation_options(omega: np.ndarray, quick: bool) -> dict:
+    """``worst_case_gain_curve`` options of the H∞ vs μ comparison (thesis Fig. 4.38).
+
+    Every third frequency of the μ design's grid ``omega`` and 5 uncertainty levels (``quick``),
+    or the whole grid and 12 levels. The hinf_vs_mu section and ``reports/hinf_vs_mu.py`` both
+    use them.
+    """
+    return {"omega": omega[::3] if quick else omega, "n_levels": 5 if quick else 12}
+
+
+#: Motor inertia Jm1 of thesis Table A.1 as printed, and the suspected misprint
+#: (docs/models/bosch_scara.md §Corrections) [kg m²]
+JM_PRINTED, JM_CORRECTED = 1.075e-2, 1.075e-4
+#: case id -> overrides of the joint-1 model (``None``: the default model, printed Jm1)
+JM_CASES = {"printed": None, "suspected": {"Jm": JM_CORRECTED}}
+
+
+def jm_settings(quick: bool) -> dict:
+    """Grids of the Jm1 sensitivity check (jm_sensitivity section, reports/jm_sensitivity.py).
+
+    ``mu_omega``: frequencies of the μ-analysis of the §4.6.2 H∞ design; ``dk_omega`` and
+    ``dk_max_iter``: the short D-K iteration (on the μ-synthesis section's span, which reaches
+    the 1.8 krad/s current-loop pole); ``dk_recheck``: re-analyse its best controller on the
+    union of both grids (full mode).
+    """
+    return {
+        "mu_omega": np.logspace(-2, 3, 80 if quick else 400),
+        "dk_omega": np.logspace(-2, 4, 30 if quick else 60),
+        "dk_max_iter": 1 if quick else 4,
+        "dk_recheck": not quick,
+    }
+
+
+def robust_hinf_mu_grids(quick: bool) -> dict:
+    """Grids of the μ-analysis of the §4.6.2 H∞ design (thesis Figs. 4.19, 4.20, 4.38).
+
+    ``omega``: frequencies of the RS/NP/RP bounds (150 quick, 500 full, 10 mrad/s to 1 krad/s);
+    ``omega_wc`` and ``n_levels``: frequencies and uncertainty levels of the worst-case gain
+    curve. The robust_hinf_mu section and ``reports/robust_hinf_mu.py`` both use them.
+    """
+    return {"omega": np.logspace(-2, 3, 150 if quick else 500),
+            "omega_wc": np.logspace(-2, 3, 60 if quick else 150),
+            "n_levels": 7 if quick else 13}
+
+
+#: Order-reduction criterion of §4.6.5 in this study: the reduced loop's robust-performance peak
+#: may exceed the full-order one's by at most 2 %
+RP_TOLERANCE = 0.02
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One reduced order tried: its reduction, closed-loop stability and RP peak."""
+
+    order: int
+    reduction: Reduction
+    stable: bool
+    rp_peak: float
+
+    def record(self) -> dict:
+        r = self.reduction
+        return {
+            "order": self.order,
+            "stable": self.stable,
+            "rp_peak_upper": self.rp_peak,
+            "error_hinf": r.error_hinf,
+            "error_lower_bound": r.error_lower_bound,
+            "error_upper_bound": r.error_upper_bound,
+        }
+
+
+def closed_loop_verdict(P: ct.StateSpace, K: ct.StateSpace):
+    """Internal stability of ``F_l(P, K)``: every closed-loop pole left of the axis by more than
+    its rounding band (:mod:`robustctl.stability`); a marginal loop is not accepted."""
+    return pole_stability(lft_lower(P, K).A)
+
+
+def closed_loop_stable(P: ct.StateSpace, K: ct.StateSpace) -> bool:
+    """:func:`closed_loop_verdict`'s ``stable``."""
+    return closed_loop_verdict(P, K).stable
+
+
+def rp_peak(problem: RobustProblem, K: ct.StateSpace, omega: np.ndarray) -> float:
+    """Peak over ``omega`` of the mixed-μ upper bound of ``F_l(P, K)`` for ``diag(Δ, Δp)``."""
+    return float(mussv(lft_lower(problem.P, K), problem.generalized.rp_blocks, omega).peak_upper)
+
+
+def scan_orders(
+    problem: RobustProblem,
+    K: ct.StateSpace,
+    omega: np.ndarray,
+    rp_full: float,
+    *,
+    log: Callable[[str], None] | None = None,
+) -> list[Candidate]:
+    """Hankel-norm approximations of increasing order until one passes the RP criterion.
+
+    Returns every candidate tried; the last one passes (stable and ``rp_peak <= (1 + 2 %)
+    rp_full``, :data:`RP_TOLERANCE`) unless none of the orders below the full one does.
+    ``log`` receives one line per order tried (default: silent).
+    """
+    n_unstable = int(np.count_nonzero(np.isinf(hankel_singular_values(K))))
+    out = []
+    for order in range(max(n_unstable, 1), K.nstates):
+        red = hankel_norm_approx(K, order)
+        verdict = closed_loop_verdict(problem.P, red.reduced)
+        stable = verdict.stable
+        peak = rp_peak(problem, red.reduced, omega) if stable else float("inf")
+        out.append(Candidate(order, red, stable, peak))
+        if log is not None:
+            log(f"order {order}: closed loop {verdict.describe()}; "
+                f"RP peak {peak:.5g} (full {rp_full:.5g})")
+        if stable and peak <= (1 + RP_TOLERANCE) * rp_full:
+            break
+    return out
+
+
+#: §6.3.1: cylinders of radius 0.10 m centred here; the tool circles them at radius 0.20 m
+SELECTION_CYLINDERS = ((-0.25, 0.25, -0.5), (-0.25, 0.25, 0.0))
+#: §6.3.2: start and end positions of the line [m]
+SELECTION_LINE = ((0.4064, 0.5, 0.3303), (0.8032, 0.5, 0.3302))
+
+
+def two_circles_task(points: int) -> Task:
+    """§6.3.1: the lower circle, a vertical line up, the upper circle (``points`` per circle)."""
+    lower = circle_points(SELECTION_CYLINDERS[0], 0.2, points)
+    upper = circle_points(SELECTION_CYLINDERS[1], 0.2, points)
+    rise = np.linspace(lower[-1], upper[0], max(3, points // 3))[1:-1]
+    return Task("two_circles", np.vstack([lower, rise, upper]), space="cartesian",
+                duration=10.0)
+
+
+def line_task(samples: int) -> Task:
+    """§6.3.2: the two poses, joined in joint space."""
+    return Task("line", np.array(SELECTION_LINE), space="joint", duration=5.0, samples=samples)
+
+
+def selection_options(quick: bool) -> dict:
+    """Sizes of the chapter-6 selection (the selection section and ``reports/selection.py``).
+
+    ``scales``, ``base_offsets``: the D-H ranges of :func:`robustctl.dh_candidates` (§6.1.1);
+    ``circle_points`` per circle of :func:`two_circles_task`; ``line_samples`` of
+    :func:`line_task`; ``simulation_points`` of the simulated control check (quick reports
+    simulate the line task only); ``workspace_samples`` of the line task's workspace figure.
+    """
+    if quick:
+        return {"scales": (2.0,), "base_offsets": (0.0, -0.5), "circle_points": 12,
+                "line_samples": 30, "simulation_points": 101, "workspace_samples": 2000}
+    return {"scales": (1.0, 1.5, 2.0), "base_offsets": (0.0, -0.5), "circle_points": 40,
+            "line_samples": 100, "simulation_points": 401, "workspace_samples": 10000}
 
 
 def _overrides_key(overrides: Mapping[str, float] | None) -> Hashable:

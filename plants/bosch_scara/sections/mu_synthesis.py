@@ -23,6 +23,8 @@ import control as ct
 import numpy as np
 
 from plants.bosch_scara.designs import Designs, DGKDesign, MuDesign, perturbed_family
+from plants.bosch_scara.problems import delta_grid_points
+from plants.bosch_scara.sections import reproduce
 from robustctl.dk import DKResult
 from robustctl.lft import lft_lower
 from robustctl.mu import RobustAnalysis, mussv
@@ -392,7 +394,7 @@ def run(
     """
     study = Designs() if context is None else context
     design = study.mu(quick=quick, verbose=verbose)
-    members = perturbed_family(design.K, design.problem, 3 if quick else 5, design.t)
+    members = perturbed_family(design.K, design.problem, delta_grid_points(quick), design.t)
     numbers = _numbers(design, members)
     dgk = None if quick else study.dgk()
     numbers["dgk"] = _dgk_numbers(dgk)
@@ -405,7 +407,7 @@ def run(
     w = np.logspace(-2, 4, 200 if quick else 500)
     return SectionResult(
         title="μ-synthesis by D-K iteration (§4.6.3)",
-        summary=_summary(design, numbers),
+        summary=_summary(design, numbers) + reproduce("mu_synthesis"),
         figures=_figures(design, members, w, dgk),
         numbers=numbers,
         comparisons=_comparisons(numbers),

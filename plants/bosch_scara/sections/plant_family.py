@@ -14,7 +14,9 @@ import control
 import numpy as np
 from matplotlib.figure import Figure
 
-from plants.bosch_scara import joint_model, parameters, uncertain_joint_model
+from plants.bosch_scara import joint_model, parameters, torsional_mode, uncertain_joint_model
+from plants.bosch_scara.problems import delta_grid_points
+from plants.bosch_scara.sections import reproduce
 from robustctl.plotting import family_bode
 from robustctl.report.section import Comparison, SectionResult, section_logger
 
@@ -41,13 +43,6 @@ CAPTIONS = {
 
 
 _log = section_logger("plant_family")
-
-
-def torsional_mode(sys: control.StateSpace) -> tuple[float, float]:
-    """(frequency [rad/s], damping ratio) of the complex pole pair with the largest |Im|."""
-    poles = control.poles(sys)
-    pair = poles[np.argmax(poles.imag)]
-    return float(abs(pair)), float(-pair.real / abs(pair))
 
 
 def _sanity(sys: control.StateSpace) -> dict:
@@ -240,7 +235,7 @@ def _summary(points: int, numbers: dict) -> str:
 
 def run(*, quick: bool = False, verbose: bool = False) -> SectionResult:
     """Perturbed open-loop family of joint 1 on a δ grid; poles, resonance and damping."""
-    points = 3 if quick else 5
+    points = delta_grid_points(quick)
     G = uncertain_joint_model(1)
     _log(verbose, f"grid of {points} × {points} (δ_J, δ_F) values of {G!r}")
     family = G.grid(points)
@@ -253,7 +248,7 @@ def run(*, quick: bool = False, verbose: bool = False) -> SectionResult:
     _log(verbose, f"resonance {f_lo:.2f} … {f_hi:.2f} Hz, ζ {z_lo:.4f} … {z_hi:.4f}")
     return SectionResult(
         title="Perturbed open-loop family of the joint-1 servo model",
-        summary=_summary(points, numbers),
+        summary=_summary(points, numbers) + reproduce("plant_family"),
         figures=_figures(family, G.nominal, records),
         numbers=numbers,
         comparisons=[*_comparisons(numbers), *spec_comparisons],
