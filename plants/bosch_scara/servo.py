@@ -78,10 +78,8 @@ def lpv_schedule(robot, FvL: float, *, box=None):
     >>> bool(np.allclose(p, [[1 / 10.9, 90 / 10.9]]))
     True
     """
-    from robustctl.nonlinear._kernel import mass_bias
-
     def schedule(q, qd):
-        M, _ = mass_bias(robot, np.atleast_2d(q), np.zeros_like(np.atleast_2d(q)))
+        M = robot.inertia(np.atleast_2d(q))
         inv = 1.0 / M[:, 0, 0]
         p = np.column_stack([inv, FvL * inv])
         return p if box is None else np.clip(p, box[0], box[1])

@@ -141,10 +141,12 @@ def _a2(P: ct.StateSpace, nmeas: int, ncon: int, regularize: float | None
 
 
 def discrete_hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, T: float, *, gamma_range,
-                     rtol: float, regularize: float | None, verbose: bool):
-    """:func:`~robustctl.hinf.synthesis.hinfsyn` for a discrete ``P`` (sampling time ``T``)."""
-    from .synthesis import HinfResult, hinfsyn
+                     rtol: float, regularize: float | None, verbose: bool, hinfsyn, result):
+    """:func:`~robustctl.hinf.synthesis.hinfsyn` for a discrete ``P`` (sampling time ``T``).
 
+    ``hinfsyn`` and ``result`` are the continuous synthesis and its result type, passed in by
+    :func:`~robustctl.hinf.synthesis.hinfsyn` (this module is below it, not beside it).
+    """
     P, a2_note = _a2(P, nmeas, ncon, regularize)
     P_c = tustin_image(P, T)
     if regularize is None:
@@ -172,7 +174,7 @@ def discrete_hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, T: float, *, gamma
     if cont.regularization:
         notes.append(f"on the Tustin image: {cont.regularization}")
     note = "; ".join(notes)
-    return HinfResult(K=K, CL=cl, gamma=cont.gamma, P=design, assumptions=cont.assumptions,
+    return result(K=K, CL=cl, gamma=cont.gamma, P=design, assumptions=cont.assumptions,
                       iterations=cont.iterations, verified_norm=norm.value,
                       peak_frequency=norm.omega, stable=True,
                       max_pole_real=float(verdict.abscissa) - 1.0,

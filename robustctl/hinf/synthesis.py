@@ -457,7 +457,8 @@ def hinfsyn(P, nmeas: int | None = None, ncon: int | None = None, *,
 
         T = 1.0 if P.dt is True else float(P.dt)
         return discrete_hinfsyn(P, nmeas, ncon, T, gamma_range=gamma_range, rtol=float(rtol),
-                                regularize=regularize, verbose=verbose)
+                                regularize=regularize, verbose=verbose, hinfsyn=hinfsyn,
+                                result=HinfResult)
     slycot = require("slycot", "H-infinity synthesis (SLICOT SB10AD)")
     with single_blas_thread():
         design = design_plant(P, nmeas, ncon, regularize=regularize, verbose=verbose,
