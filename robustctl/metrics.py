@@ -22,6 +22,7 @@ import control as ct
 import numpy as np
 from scipy.optimize import brentq
 
+from ._summary import Summarized, Summary, num
 from ._threads import single_blas_thread
 from ._validate import finite_lti
 from .errors import DimensionError
@@ -33,7 +34,7 @@ __all__ = ["LoopMetrics", "StepMetrics", "loop_metrics", "step_metrics"]
 
 
 @dataclass(frozen=True)
-class LoopMetrics:
+class LoopMetrics(Summarized):
     """Robustness and bandwidth figures of the loop ``L = G K``.
 
     When the closed loop is not internally stable (``stable=False``, unstable or marginal),
@@ -70,6 +71,15 @@ class LoopMetrics:
     w180: float
     bandwidth: float
     stable: bool
+
+    def _summary(self) -> Summary:
+        return Summary(
+            "loop metrics",
+            f"Ms = {num(self.ms, 4)}, Mt = {num(self.mt, 4)}, PM = {num(self.pm, 4)}°, "
+            f"closed loop {'stable' if self.stable else 'NOT stable'}",
+            (("gain margin", f"{num(self.gm, 4)} at ω180 = {num(self.w180, 4)} rad/s"),
+             ("phase margin", f"{num(self.pm, 4)}° at ωc = {num(self.wc, 4)} rad/s"),
+             ("bandwidth ωB", f"{num(self.bandwidth, 4)} rad/s")))
 
 
 def _ss(name: str, sys) -> ct.StateSpace:
@@ -215,7 +225,7 @@ def _sigma_s(S: ct.StateSpace, logw: float) -> float:
 
 
 @dataclass(frozen=True)
-class StepMetrics:
+class StepMetrics(Summarized):
     """Characteristics of a unit-step response ``y(t)``.
 
     For a system that is not stable (an unstable pole, or a marginal one such as an integrator,
@@ -250,6 +260,15 @@ class StepMetrics:
     peak: float
     peak_time: float
     stable: bool = True
+
+    def _summary(self) -> Summary:
+        return Summary(
+            "step response",
+            f"overshoot {num(self.overshoot, 3)} %, rise {num(self.rise_time, 3)} s, settling "
+            f"{num(self.settling_time, 3)} s",
+            (("steady state", num(self.steady_state)),
+             ("peak", f"{num(self.peak)} at {num(self.peak_time, 4)} s"),
+             ("stable", str(self.stable))))
 
 
 def _cross(t: np.ndarray, f: np.ndarray, i: int) -> float:

@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from ._summary import Summarized, Summary, num
 from .errors import DimensionError, InvalidOptionError
 
 __all__ = ["SweepDefinition", "SweepResult", "parameter_grid", "sweep", "task_rng"]
@@ -80,8 +81,8 @@ def task_rng(seed: int, index: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(int(index),)))
 
 
-@dataclass(frozen=True)
-class SweepResult:
+@dataclass(frozen=True, repr=False)
+class SweepResult(Summarized):
     """The table of a sweep and how it was obtained.
 
     Attributes
@@ -105,6 +106,17 @@ class SweepResult:
     computed: int
     loaded: int
     wall: float
+
+    def _summary(self) -> Summary:
+        failed = self.failed
+        rows = [("inputs", ", ".join(self.inputs) or "none"),
+                ("outputs", ", ".join(self.outputs) or "none"),
+                ("tasks", f"{self.computed} computed, {self.loaded} loaded, {failed.size} failed")]
+        if failed.size:
+            rows.append(("first failure", f"task {int(failed['index'][0])}: "
+                                          f"{str(failed['error'][0])[:100]}"))
+        return Summary("sweep", f"{self.table.size} tasks, {failed.size} failed, "
+                                f"{num(self.wall, 3)} s", tuple(rows), ("table",))
 
     @property
     def failed(self) -> np.ndarray:

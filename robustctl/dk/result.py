@@ -8,14 +8,16 @@ from typing import TYPE_CHECKING
 import control as ct
 import numpy as np
 
+from .._summary import Summarized, Summary, num, system
+
 if TYPE_CHECKING:  # pragma: no cover - annotation only; robustctl.mu imports nothing from here
     from ..mu import RobustAnalysis
 
 __all__ = ["DKIteration", "DKResult"]
 
 
-@dataclass(frozen=True, eq=False)
-class DKIteration:
+@dataclass(frozen=True, eq=False, repr=False)
+class DKIteration(Summarized):
     """One D-K iterate: the controller of an H∞ step and the μ analysis of its closed loop.
 
     Attributes
@@ -82,9 +84,24 @@ class DKIteration:
     note: str = ""
     gscale_orders: tuple[int, ...] = ()
 
+    def _summary(self) -> Summary:
+        rows = [("γ", num(self.gamma, 4)),
+                ("peak μ", f"∈ [{_fmt(self.peak_mu_lower)}, {_fmt(self.peak_mu_upper)}]"),
+                ("orders", f"controller {self.controller_order}, D-scales {self.dscale_order}"
+                           + (f", G-scales {self.gscale_orders}" if self.gscale_orders else "")),
+                ("closed loop", "stable" if self.stable else "NOT stable"),
+                ("seconds", f"synthesis {num(self.seconds_synthesis, 3)}, μ "
+                            f"{num(self.seconds_mu, 3)}, fit {num(self.seconds_fit, 3)}")]
+        if self.note:
+            rows.append(("note", self.note))
+        return Summary(f"D-K iteration {self.index}",
+                       f"peak μ upper {_fmt(self.peak_mu_upper)}, γ {num(self.gamma, 4)}, "
+                       f"controller order {self.controller_order}", tuple(rows),
+                       ("K", "mu_upper", "mu_lower"))
 
-@dataclass(frozen=True, eq=False)
-class DKResult:
+
+@dataclass(frozen=True, eq=False, repr=False)
+class DKResult(Summarized):
     """Outcome of :func:`robustctl.musyn`.
 
     Attributes
@@ -130,6 +147,26 @@ class DKResult:
             "mu": sum(it.seconds_mu for it in self.iterations),
             "fit": sum(it.seconds_fit for it in self.iterations),
         }
+
+    def _summary(self) -> Summary:
+        best, a = self.best, self.analysis
+        stop = self.stop_reason + (f" ({self.stop_detail})" if self.stop_detail else "")
+        t = self.timings()
+        return Summary(
+            "μ-synthesis" if self.method == "dk" else "μ-synthesis (D,G-K)",
+            f"peak μ ∈ [{_fmt(best.peak_mu_lower)}, {_fmt(best.peak_mu_upper)}], controller "
+            f"order {self.K.nstates}, {len(self.iterations)} iterations, stopped: "
+            f"{self.stop_reason}",
+            (("best iterate", f"{self.best_index} of 0 … {len(self.iterations) - 1}, γ "
+                              f"{num(best.gamma, 4)}"),
+             ("controller K", system(self.K)),
+             ("stop reason", stop),
+             ("RS / NP / RP", f"peak μ {num(a.rs.peak_upper, 4)} / {num(a.np.peak_upper, 4)} / "
+                              f"{num(a.rp.peak_upper, 4)}"),
+             ("grid", f"{self.omega.size} frequencies"),
+             ("seconds", ", ".join(f"{k} {num(v, 3)}" for k, v in t.items())),
+             ("per iterate", ".summary() prints the iteration table")),
+            ("K", "iterations", "analysis", "omega"))
 
     def summary(self) -> str:
         """Iteration table in the layout of MATLAB's "Iteration Summary", plus μ lower bounds."""

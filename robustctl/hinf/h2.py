@@ -19,6 +19,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from .._backends import require
+from .._summary import Summarized, Summary, num
 from .._threads import single_blas_thread
 from ..errors import AssumptionError, SolverError
 from ..lft import lft_lower
@@ -26,6 +27,7 @@ from ..plant import GeneralizedPlant, Partition, as_generalized_plant
 from ..stability import pole_stability
 from .assumptions import HinfAssumptions
 from .design_plant import as_state_space, check_counts, check_regularize, design_plant
+from .synthesis import hinf_summary
 
 __all__ = ["H2Result", "h2syn"]
 
@@ -34,8 +36,8 @@ _D11_TOL = 100.0 * np.finfo(float).eps
 _RANK_INFO = {1: "D12 is not of full column rank", 2: "D21 is not of full row rank"}
 
 
-@dataclass(frozen=True)
-class H2Result:
+@dataclass(frozen=True, repr=False)
+class H2Result(Summarized):
     """Outcome of an H2 synthesis.
 
     Attributes
@@ -73,6 +75,10 @@ class H2Result:
     assumptions: HinfAssumptions
     rcond: tuple[float, ...]
     regularization: str = ""
+
+    def _summary(self) -> Summary:
+        return hinf_summary("H2 synthesis", self, f"‖F_l(P,K)‖₂ = {num(self.norm)}",
+                            [("‖F_l(P,K)‖₂", num(self.norm))])
 
 
 def _require_d11_zero(part: Partition) -> None:

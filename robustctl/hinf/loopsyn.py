@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from .._summary import Summarized, Summary, num, system
 from .._validate import finite_lti
 from ..errors import AssumptionError, DimensionError
 from .ncfsyn import NCFResult, ncfsyn
@@ -26,8 +27,8 @@ from .ncfsyn import NCFResult, ncfsyn
 __all__ = ["LoopShapeResult", "loopsyn"]
 
 
-@dataclass(frozen=True)
-class LoopShapeResult:
+@dataclass(frozen=True, repr=False)
+class LoopShapeResult(Summarized):
     """Outcome of :func:`loopsyn`.
 
     Attributes
@@ -47,9 +48,15 @@ class LoopShapeResult:
     gamma: float
     ncf: NCFResult
 
-    def __str__(self) -> str:
-        return (f"loopsyn: γ = {self.gamma:.5g} (b = {self.ncf.b:.4g}), controller of order "
-                f"{self.K.nstates}")
+    def _summary(self) -> Summary:
+        return Summary(
+            "loopsyn",
+            f"γ = {num(self.gamma)} (b = {num(self.ncf.b, 4)}), controller of order "
+            f"{self.K.nstates}",
+            (("γ", f"{num(self.gamma)} (γ_min = {num(self.ncf.gamma_min)})"),
+             ("controller K", system(self.K)),
+             ("pre-compensator W", system(self.W))),
+            ("K", "W", "ncf"))
 
 
 def _siso(name: str, sys) -> ct.TransferFunction:

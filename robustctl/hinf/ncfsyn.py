@@ -27,6 +27,7 @@ import control as ct
 import numpy as np
 import scipy.linalg as sla
 
+from .._summary import Summarized, Summary, num, system
 from .._validate import finite_lti
 from ..errors import AssumptionError, DimensionError, SolverError
 from ..norms import hinf_norm
@@ -35,8 +36,8 @@ from ..stability import pole_stability
 __all__ = ["NCFResult", "ncfsyn"]
 
 
-@dataclass(frozen=True)
-class NCFResult:
+@dataclass(frozen=True, repr=False)
+class NCFResult(Summarized):
     """Outcome of a Glover–McFarlane loop-shaping design.
 
     Attributes
@@ -65,12 +66,17 @@ class NCFResult:
     b: float
     b_max: float
 
-    def __str__(self) -> str:
-        return (
-            f"ncfsyn: b = {self.b:.4g} (γ = {self.gamma:.5g}), optimal b_max = "
-            f"{self.b_max:.4g} (γ_min = {self.gamma_min:.5g}), controller of order "
-            f"{self.K.nstates}"
-        )
+    def _summary(self) -> Summary:
+        return Summary(
+            "ncfsyn",
+            f"b = {num(self.b, 4)} (γ = {num(self.gamma)}), optimal b_max = "
+            f"{num(self.b_max, 4)} (γ_min = {num(self.gamma_min)}), controller of order "
+            f"{self.K.nstates}",
+            (("stability margin b", f"{num(self.b, 4)} of at most {num(self.b_max, 4)}"),
+             ("γ", f"{num(self.gamma)} (γ_min = {num(self.gamma_min)})"),
+             ("controller K", system(self.K)),
+             ("shaped plant Gs", system(self.Gs))),
+            ("K", "Ks", "Gs"))
 
 
 def _system(name: str, sys, default_size: int | None):

@@ -32,6 +32,7 @@ import control as ct
 import numpy as np
 
 from .._backends import require
+from .._summary import Summarized, Summary, num, system
 from .._threads import single_blas_thread
 from ..errors import AssumptionError, DimensionError, InfeasibleError, SolverError
 from ..lft import lft_lower
@@ -50,8 +51,8 @@ _BACKOFF_STEPS = 6  # controller tried at γ (1 + rtol)^k, k < 6, until it verif
 _COARSE_BACKOFF = (1.01, 1.03, 1.1, 1.3)  # ... then at these multiples of γ
 
 
-@dataclass(frozen=True)
-class HinfResult:
+@dataclass(frozen=True, repr=False)
+class HinfResult(Summarized):
     """Outcome of an H-infinity synthesis.
 
     Attributes
@@ -108,6 +109,30 @@ class HinfResult:
     gamma_lower: float
     rcond: tuple[float, ...]
     regularization: str = ""
+
+    def _summary(self) -> Summary:
+        return hinf_summary("H∞ synthesis", self, f"γ = {num(self.gamma)}", [
+            ("γ", f"{num(self.gamma)} (lower bound {num(self.gamma_lower)}, "
+                  f"{self.iterations} γ iterations)"),
+            ("verified ‖F_l(P,K)‖∞", f"{num(self.verified_norm)} at "
+                                     f"{num(self.peak_frequency, 4)} rad/s"),
+        ])
+
+
+def hinf_summary(title: str, res, measure: str, first: list) -> Summary:
+    """The summary shared by :class:`HinfResult` and :class:`~robustctl.hinf.H2Result`."""
+    verdict = "stable" if res.stable else "NOT stable"
+    failing = res.assumptions.failures()
+    rows = [*first,
+            ("controller K", system(res.K)),
+            ("plant P", system(res.P)),
+            ("closed loop", f"{verdict}, max Re(pole) = {num(res.max_pole_real, 4)}"),
+            ("assumptions", "A1–A4 hold" if not failing else f"{', '.join(failing)} fail"),
+            ("min rcond", num(min(res.rcond), 3) if res.rcond else "n.a.")]
+    if res.regularization:
+        rows.append(("regularization", res.regularization))
+    return Summary(title, f"{measure}, controller order {res.K.nstates}, closed loop {verdict}",
+                   tuple(rows), ("K", "CL", "P"))
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from .._summary import Summarized, Summary, num, system
 from ..plant import Partition
 from ._plant import closed_loop, partition
 from .polytope import PolytopicSystem
@@ -26,8 +27,8 @@ def _undo_d22(Om: np.ndarray, D22: np.ndarray, nk: int) -> tuple[np.ndarray, ...
     return (Ak - Bk @ D22 @ Q @ Ck, Bk - Bk @ D22 @ Q @ Dk, Q @ Ck, Q @ Dk)
 
 
-@dataclass(frozen=True)
-class LPVResult:
+@dataclass(frozen=True, repr=False)
+class LPVResult(Summarized):
     """A polytopic gain-scheduled H∞ controller (Apkarian & Gahinet 1995).
 
     Attributes
@@ -85,6 +86,20 @@ class LPVResult:
     prefilter: ct.StateSpace | None
     solver: str
     seconds: float
+
+    def _summary(self) -> Summary:
+        k = len(self.vertex_controllers)
+        return Summary(
+            "polytopic LPV synthesis",
+            f"γ = {num(self.gamma)} (LMI optimum {num(self.gamma_opt)}), {k} vertices, "
+            f"controller order {self.order}",
+            (("γ per vertex", f"{num(np.min(self.vertex_gammas))} … "
+                              f"{num(np.max(self.vertex_gammas))}"),
+             ("back-off", f"ε = {num(self.backoff, 3)}: {self.conditioning}"),
+             ("channels", f"{self.nmeas} measurements, {self.ncon} controls"),
+             ("prefilter", system(self.prefilter)),
+             ("solver", f"{self.solver}, {num(self.seconds, 3)} s")),
+            ("vertex_controllers", "X", "Y", "Xcl", "vertex_gammas", "plant", "D22"))
 
     @property
     def order(self) -> int:

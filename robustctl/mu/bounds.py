@@ -7,6 +7,7 @@ from typing import Literal
 
 import numpy as np
 
+from .._summary import Summarized, Summary, num, structure
 from .._threads import single_blas_thread
 from .._validate import choice
 from ..errors import DimensionError, UncertaintyError
@@ -20,8 +21,8 @@ __all__ = ["MuBounds", "as_structure", "check_matrices", "mu_bounds", "per_block
 Method = Literal["fast", "lmi"]
 
 
-@dataclass(frozen=True)
-class MuBounds:
+@dataclass(frozen=True, repr=False)
+class MuBounds(Summarized):
     """Upper and lower bounds of μ_Δ(M) with their certificates.
 
     Attributes
@@ -65,6 +66,17 @@ class MuBounds:
     def gap(self) -> float:
         """Relative gap ``(upper − lower)/upper`` (0 when both vanish)."""
         return 0.0 if self.upper == 0 else (self.upper - self.lower) / self.upper
+
+    def _summary(self) -> Summary:
+        delta = ("none (lower bound 0)" if self.delta is None else
+                 f"σ̄ = {num(1.0 / self.lower) if self.lower else 'inf'}, residual "
+                 f"{num(self.residual, 2)}")
+        return Summary(
+            "μ bounds",
+            f"μ ∈ [{num(self.lower)}, {num(self.upper)}] (gap {num(100 * self.gap, 2)} %)",
+            (("blocks", structure(self.blocks)), ("method", self.method),
+             ("destabilising Δ", delta)),
+            ("D", "D_right", "G", "delta", "dscales", "gscales"))
 
 
 def as_structure(blocks) -> BlockStructure:

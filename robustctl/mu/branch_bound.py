@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._summary import Summarized, Summary, num, structure
 from .._threads import single_blas_thread
 from ..errors import DimensionError, InvalidOptionError, UncertaintyError
 from ..uncertain import BlockStructure
@@ -38,8 +39,8 @@ _BATCH = 64  # sub-boxes bounded together (one vectorised upper- and lower-bound
 _SINGULAR = 1e-8  # σ_min(I − MΔ)/(1 + σ̄(M)σ̄(Δ)) below which Δ is singular (as the lower bound)
 
 
-@dataclass(frozen=True)
-class MuBranchBound:
+@dataclass(frozen=True, repr=False)
+class MuBranchBound(Summarized):
     """μ bounds tightened by branch and bound on the real parameters.
 
     Attributes
@@ -79,6 +80,17 @@ class MuBranchBound:
         """The relative gap before the refinement."""
         u, lo = self.initial_upper, self.initial_lower
         return 0.0 if u == 0 else (u - lo) / u
+
+    def _summary(self) -> Summary:
+        return Summary(
+            "μ branch and bound",
+            f"μ ∈ [{num(self.lower)}, {num(self.upper)}] (gap {num(100 * self.gap, 2)} %), "
+            f"stopped: {self.stop_reason}",
+            (("before", f"[{num(self.initial_lower)}, {num(self.initial_upper)}] "
+                        f"(gap {num(100 * self.initial_gap, 2)} %)"),
+             ("work", f"{self.boxes} boxes, {self.levels} levels"),
+             ("blocks", structure(self.blocks))),
+            ("delta",))
 
 
 def _check_options(tol, max_boxes) -> tuple[float, int]:

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
+from .._summary import Summarized, Summary, num, values
 from .._validate import finite_lti, frequencies
 from ..errors import AssumptionError, DimensionError
 from ..plant import GeneralizedPlant, as_generalized_plant
@@ -36,8 +37,8 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
-class WorstCase:
+@dataclass(frozen=True, repr=False)
+class WorstCase(Summarized):
     """A perturbation at the peak of a μ curve.
 
     Attributes
@@ -65,9 +66,18 @@ class WorstCase:
     physical: dict
     mu_lower: float
 
+    def _summary(self) -> Summary:
+        size = "none" if self.mu_lower == 0 else num(1.0 / self.mu_lower)
+        return Summary(
+            "worst-case perturbation",
+            f"μ lower bound {num(self.mu_lower)} at {num(self.omega, 4)} rad/s "
+            f"(‖Δ‖ = {size})",
+            (("normalised", values(self.values)), ("physical", values(self.physical))),
+            ("delta", "delta_perf", "values", "physical"))
 
-@dataclass(frozen=True)
-class RobustAnalysis:
+
+@dataclass(frozen=True, repr=False)
+class RobustAnalysis(Summarized):
     """RS, NP and RP of a closed loop, with margins and worst-case perturbations.
 
     Attributes
@@ -98,6 +108,24 @@ class RobustAnalysis:
     def summary(self) -> str:
         """The statements, one per line."""
         return "\n".join(self.statements)
+
+    def _summary(self) -> Summary:
+        def peak(r: MuResult) -> str:
+            return (f"peak ∈ [{num(r.peak_lower)}, {num(r.peak_upper)}] at "
+                    f"{num(r.omega_peak, 4)} rad/s")
+
+        m = self.margins
+        return Summary(
+            "robust analysis",
+            f"RS peak μ {num(self.rs.peak_upper)}, NP {num(self.np.peak_upper)}, "
+            f"RP {num(self.rp.peak_upper)}",
+            (("RS μ", f"{peak(self.rs)}, margin {num(m.get('rs', np.nan))}"),
+             ("NP σ̄", f"{peak(self.np)}"),
+             ("RP μ", f"{peak(self.rp)}, margin {num(m.get('rp', np.nan))}"),
+             ("RP worst case", f"at {num(self.worst_case.omega, 4)} rad/s: "
+                               f"{values(self.worst_case.physical or self.worst_case.values, 4)}"),
+             *(("conclusion", s) for s in self.statements[:5])),
+            ("rs", "np", "rp", "worst_case", "rs_worst_case", "margins"))
 
 
 def split_channels(N, blocks: BlockStructure, perf_shape) -> tuple[int, int]:

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._summary import Summarized, Summary, num, structure
 from .._threads import single_blas_thread
 from .._validate import finite_lti, frequencies
 from ..errors import DimensionError
@@ -31,8 +32,8 @@ __all__ = ["MuResult", "mussv"]
 _NEAR = 0.25  # relative distance of a neighbour's matrix below which its scalings are reused
 
 
-@dataclass(frozen=True)
-class MuResult:
+@dataclass(frozen=True, repr=False)
+class MuResult(Summarized):
     """μ bounds over frequency.
 
     Attributes
@@ -91,6 +92,29 @@ class MuResult:
             f" at {self.omega_peak:.4g} rad/s (lower bound's peak at {self.omega_peak_lower:.4g}"
             f" rad/s), {self.omega.size} frequencies"
         )
+
+    def _summary(self) -> Summary:
+        w = self.omega
+        grid = (f"{w.size} frequencies, {num(w.min(), 3)} … {num(w.max(), 3)} rad/s" if w.size
+                else "empty")
+        return Summary(
+            "μ sweep",
+            f"peak μ ∈ [{num(self.peak_lower)}, {num(self.peak_upper)}] at "
+            f"{num(self.omega_peak, 4)} rad/s",
+            (("peak upper bound", f"{num(self.peak_upper)} at {num(self.omega_peak, 4)} rad/s"),
+             ("peak lower bound", f"{num(self.peak_lower)} at "
+                                  f"{num(self.omega_peak_lower, 4)} rad/s"),
+             ("peak gap", f"{num(100 * self.peak_gap, 2)} %"),
+             ("margin 1/peak μ", num(self.margin)),
+             ("grid", grid), ("blocks", structure(self.blocks))),
+            ("omega", "upper", "lower", "delta", "delta_peak", "dscales", "gscales"))
+
+    def table(self) -> np.ndarray:
+        """The bounds per grid frequency: a structured array ``omega, upper, lower``."""
+        out = np.empty(self.omega.size, dtype=[("omega", float), ("upper", float),
+                                               ("lower", float)])
+        out["omega"], out["upper"], out["lower"] = self.omega, self.upper, self.lower
+        return out
 
 
 def _data(sys_or_frd, omega):

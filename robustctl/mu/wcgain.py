@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._summary import Summarized, Summary, num
 from .._threads import single_blas_thread
 from .._validate import frequencies
 from ..uncertain import BlockStructure
@@ -30,8 +31,8 @@ from .sweep import _data, mussv
 __all__ = ["WorstCaseGainCurve", "worst_case_gain_curve"]
 
 
-@dataclass(frozen=True)
-class WorstCaseGainCurve:
+@dataclass(frozen=True, repr=False)
+class WorstCaseGainCurve(Summarized):
     """Worst-case weighted performance gain against the uncertainty level.
 
     Attributes
@@ -57,6 +58,22 @@ class WorstCaseGainCurve:
     omega_worst: np.ndarray
     rs_limit: float
     perturbations: list
+
+    def _summary(self) -> Summary:
+        lv = np.asarray(self.levels, dtype=float)
+        rows = [("levels", f"{lv.size} levels, {num(lv.min(), 3)} … {num(lv.max(), 3)}"
+                           if lv.size else "none"),
+                ("RS limit", f"level {num(self.rs_limit)} (stability guaranteed below)")]
+        head = f"{lv.size} levels, RS limit {num(self.rs_limit)}"
+        at_one = np.flatnonzero(np.isclose(lv, 1.0))
+        if at_one.size:
+            i = int(at_one[0])
+            gain = f"∈ [{num(self.lower[i])}, {num(self.upper[i])}]"
+            rows.insert(0, ("at level 1", f"worst-case gain {gain} at "
+                                          f"{num(self.omega_worst[i], 4)} rad/s"))
+            head = f"worst-case gain at level 1 {gain}, RS limit {num(self.rs_limit)}"
+        return Summary("worst-case gain curve", head, tuple(rows),
+                       ("levels", "upper", "lower", "omega_worst", "perturbations"))
 
 
 def _bisect(layout, R, alpha, n_u, lo, rtol, cap):

@@ -18,6 +18,7 @@ from typing import Literal
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from .._summary import Summarized, Summary, num
 from ..errors import DimensionError, InvalidOptionError, SolverError
 from ..robot import Robot
 from . import _kernel
@@ -71,8 +72,8 @@ class ModelError:
         return f
 
 
-@dataclass(frozen=True)
-class SimulationResult:
+@dataclass(frozen=True, repr=False)
+class SimulationResult(Summarized):
     """A closed-loop run on the output grid ``t`` (N,).
 
     Attributes
@@ -112,6 +113,22 @@ class SimulationResult:
     def error(self) -> np.ndarray:
         """Tracking error e = q_d − q, (N, n)."""
         return self.q_ref - self.q
+
+    def _summary(self) -> Summary:
+        t, n = self.t, self.q.shape[1] if self.q.ndim == 2 else 1
+        span = f"{num(t[0], 4)} … {num(t[-1], 4)} s" if t.size else "empty"
+        joints = lambda x: ", ".join(num(v, 3) for v in x)  # noqa: E731
+        rows = [("time", f"{span}, {t.size} samples"), ("joints", str(n))]
+        if t.size:
+            rows += [("max |q_d − q|", joints(np.max(np.abs(self.error), axis=0))),
+                     ("max |τ|", joints(np.max(np.abs(self.tau), axis=0)))]
+        saturated = sum(len(s) for s in self.saturation_times)
+        rows += [("saturation", f"{saturated} limit crossings"),
+                 ("integration", f"{self.nfev} evaluations, {num(self.wall_time, 3)} s")]
+        head = (f"{n} joints over {span}, max |q_d − q| = "
+                f"{num(np.max(np.abs(self.error)), 3)}" if t.size else f"{n} joints, no samples")
+        data = ("t", "q", "qd", "tau", "q_ref", "qd_ref", "estimate", "actuator_state")
+        return Summary("simulation", head, tuple(rows), data)
 
     def rms_error(self, t_from: float = 0.0) -> np.ndarray:
         """Per-joint RMS of e over t >= t_from."""

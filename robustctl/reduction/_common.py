@@ -9,6 +9,7 @@ from typing import Literal
 import control as ct
 import numpy as np
 
+from .._summary import Summarized, Summary, num, system
 from ..errors import DimensionError
 
 __all__ = ["Reduction"]
@@ -21,8 +22,8 @@ Method = Literal["balanced_truncation", "singular_perturbation", "hankel_norm"]
 GROUP_RTOL = 1e-9
 
 
-@dataclass(frozen=True, eq=False)
-class Reduction:
+@dataclass(frozen=True, eq=False, repr=False)
+class Reduction(Summarized):
     """A reduced-order model with its error bounds and measured errors.
 
     Attributes
@@ -69,6 +70,20 @@ class Reduction:
             f"error_hinf={self.error_hinf:.6g}, bounds=[{self.error_lower_bound:.6g}, "
             f"{self.error_upper_bound:.6g}])"
         )
+
+    def _summary(self) -> Summary:
+        n = self.hsv.size
+        return Summary(
+            self.method.replace("_", " "),
+            f"order {n} -> {self.order}, ‖G − G_r‖∞ = {num(self.error_hinf, 4)} ∈ "
+            f"[{num(self.error_lower_bound, 4)}, {num(self.error_upper_bound, 4)}]",
+            (("reduced model", system(self.reduced)),
+             ("kept unstable modes", str(self.n_unstable)),
+             ("error bounds", f"σ_(k+1) = {num(self.error_lower_bound, 4)} ≤ ‖G − G_r‖∞ ≤ "
+                              f"{num(self.error_upper_bound, 4)}"),
+             ("measured errors", f"∞-norm {num(self.error_hinf, 4)}, Hankel "
+                                 f"{num(self.error_hankel, 4)}")),
+            ("reduced", "hsv"))
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._summary import Summarized, Summary, num, values
 from .._threads import single_blas_thread
 from .._validate import finite_real, frequencies
 from ..errors import DimensionError
@@ -32,8 +33,8 @@ __all__ = ["PerformanceMargin", "robgain"]
 _log = logging.getLogger("robustctl.robustness")
 
 
-@dataclass(frozen=True)
-class PerformanceMargin:
+@dataclass(frozen=True, repr=False)
+class PerformanceMargin(Summarized):
     """Bounds on the robust performance margin for a gain level.
 
     Attributes
@@ -61,11 +62,15 @@ class PerformanceMargin:
     worst: dict
     normalized: dict
 
-    def __str__(self) -> str:
-        return (
-            f"robust performance margin for gain {self.level:.5g} ∈ [{self.lower:.5g}, "
-            f"{self.upper:.5g}] at {self.critical_frequency:.5g} rad/s"
-        )
+    def _summary(self) -> Summary:
+        return Summary(
+            "robust performance margin",
+            f"robust performance margin for gain {num(self.level)} ∈ [{num(self.lower)}, "
+            f"{num(self.upper)}] at "
+            f"{num(self.critical_frequency)} rad/s",
+            (("perturbation", values(self.worst)),
+             ("normalised", values(self.normalized))),
+            ("worst", "normalized"))
 
 
 def robgain(

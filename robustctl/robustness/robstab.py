@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._summary import Summarized, Summary, num, values
 from .._validate import frequencies
 from ..frequency import system_response
 from ..mu.bounds import mu_bounds
@@ -35,8 +36,8 @@ __all__ = ["StabilityMargin", "robstab"]
 _log = logging.getLogger("robustctl.robustness")
 
 
-@dataclass(frozen=True)
-class StabilityMargin:
+@dataclass(frozen=True, repr=False)
+class StabilityMargin(Summarized):
     """Bounds on the robust stability margin and the destabilising perturbation.
 
     Attributes
@@ -72,17 +73,21 @@ class StabilityMargin:
         """Whether the modelled uncertainty is guaranteed not to destabilise (``lower > 1``)."""
         return self.lower > 1.0
 
-    def __str__(self) -> str:
+    def _summary(self) -> Summary:
         verdict = (
             "robustly stable" if self.lower > 1.0
             else "not robustly stable" if self.upper <= 1.0
             else "robust stability undecided"
         )
-        return (
-            f"robust stability margin ∈ [{self.lower:.5g}, {self.upper:.5g}] at "
-            f"{self.critical_frequency:.5g} rad/s: {verdict} "
-            f"({100.0 * self.lower:.4g} % of the modelled uncertainty guaranteed)"
-        )
+        return Summary(
+            "robust stability margin",
+            f"robust stability margin ∈ [{num(self.lower)}, {num(self.upper)}] at "
+            f"{num(self.critical_frequency)} rad/s: "
+            f"{verdict} ({num(100.0 * self.lower, 4)} % of the modelled uncertainty guaranteed)",
+            (("destabilising", values(self.destabilising)),
+             ("normalised", values(self.normalized)),
+             ("μ sweep", self.mu._summary().headline)),
+            ("destabilising", "normalized", "mu"))
 
 
 def _inv(x: float) -> float:

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._summary import Summarized, Summary, num, values
 from .._validate import frequencies
 from ..frequency import system_response
 from ..mu.wcgain import worst_case_gain_curve
@@ -26,8 +27,8 @@ __all__ = ["WorstCaseGain", "wcgain"]
 _log = logging.getLogger("robustctl.robustness")
 
 
-@dataclass(frozen=True)
-class WorstCaseGain:
+@dataclass(frozen=True, repr=False)
+class WorstCaseGain(Summarized):
     """Bounds on the worst-case peak gain over the modelled uncertainty.
 
     Attributes
@@ -56,11 +57,15 @@ class WorstCaseGain:
     worst: dict
     normalized: dict
 
-    def __str__(self) -> str:
-        return (
-            f"worst-case peak gain ∈ [{self.lower:.5g}, {self.upper:.5g}] at "
-            f"{self.critical_frequency:.5g} rad/s (nominal {self.nominal:.5g})"
-        )
+    def _summary(self) -> Summary:
+        return Summary(
+            "worst-case peak gain",
+            f"worst-case peak gain ∈ [{num(self.lower)}, {num(self.upper)}] at "
+            f"{num(self.critical_frequency)} rad/s "
+            f"(nominal {num(self.nominal)})",
+            (("worst perturbation", values(self.worst)),
+             ("normalised", values(self.normalized))),
+            ("worst", "normalized"))
 
 
 def wcgain(
