@@ -19,6 +19,7 @@ import numpy as np
 
 __all__ = ["Summarized", "Summary", "num", "structure", "system", "values"]
 
+_WIDTH = 96  # longest row text in str(); the HTML table and the fields keep it all
 _NUMBERS = (int, float, complex, np.integer, np.floating, np.complexfloating)
 
 
@@ -34,7 +35,7 @@ class Summary:
         The key numbers on one line (also the ``repr``); the first line reads
         ``"title: headline"``, or just the headline when it begins with the title.
     rows : tuple of (str, str)
-        Label and text of each further line.
+        Label and text of each further line (clipped to 96 characters in :meth:`text`).
     data : tuple of str
         Fields holding arrays or systems: named, not printed.
     """
@@ -51,7 +52,7 @@ class Summary:
             rows.append(("data fields", ", ".join(self.data)))
         width = max((len(label) for label, _ in rows), default=0)
         lines = [self._first()]
-        lines.extend(f"  {label:<{width}}  {value}" for label, value in rows)
+        lines.extend(f"  {label:<{width}}  {_clip(value)}" for label, value in rows)
         return "\n".join(lines)
 
     def _first(self) -> str:
@@ -69,6 +70,10 @@ class Summary:
         rest = self._first()[len(self.title):]
         return (f"<table><caption style='text-align:left'><b>{esc(self.title)}</b>"
                 f"{esc(rest)}</caption>{body}</table>")
+
+
+def _clip(text: str, width: int = _WIDTH) -> str:
+    return text if len(text) <= width else text[: width - 2].rstrip() + " …"
 
 
 class Summarized(ABC):

@@ -78,3 +78,15 @@ def test_multiplicative_closed_form_and_bad_level():
     for bad in (0.0, -1.0, float("nan")):
         with pytest.raises(DimensionError, match="level"):
             rc.robgain(T, bad)
+
+
+def test_level_margins_with_a_real_block_bracketed_above_one():
+    # the closed form above holds for a real δ ∈ [−α, α] too (the gain is largest at δ = α);
+    # at γ = 3 it is α = 2.2034 > 1: every matrix passes at α = 1, so no bracket starts at 0.
+    # That case used to send an empty stack to the mixed upper bound (a ValueError on reshape)
+    a, b, c, d = 0.3, 0.8, 0.5, 0.4
+    R = np.array([[[a, b], [c, d]]], dtype=complex)
+    lo, hi = level_margins(R, rc.BlockStructure([("real", 1)]), 3.0, 1e-6)
+    exact = (3.0 - d) / (b * c + a * (3.0 - d))
+    # the mixed upper-bound test is sufficient only: lo is a guaranteed margin, not hi
+    assert 1.0 <= lo[0] <= exact * (1 + 1e-6) and lo[0] <= hi[0]

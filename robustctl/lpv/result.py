@@ -91,7 +91,8 @@ class LPVResult(Summarized):
         k = len(self.vertex_controllers)
         return Summary(
             "polytopic LPV synthesis",
-            f"γ = {num(self.gamma)} (LMI optimum {num(self.gamma_opt)}), {k} vertices, "
+            f"γ = {num(self.gamma)} (LMI optimum {num(self.gamma_opt)}), {k} "
+            f"{'vertex' if k == 1 else 'vertices'}, "
             f"controller order {self.order}",
             (("γ per vertex", f"{num(np.min(self.vertex_gammas))} … "
                               f"{num(np.max(self.vertex_gammas))}"),

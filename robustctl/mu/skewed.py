@@ -69,7 +69,8 @@ def level_margins(R: np.ndarray, blocks: BlockStructure, level: float, rtol: flo
         return np.full(K, np.inf), np.full(K, np.inf)
     lo[ok], hi[ok] = hi[ok], np.inf  # pass where another fails: not the least, not bracketed
     zero = ~ok & (lo == 0)
-    zero[zero] = ~test.passes(np.flatnonzero(zero), np.zeros(int(zero.sum())))
+    if zero.any():  # an empty stack would reach the upper-bound kernel with no matrix
+        zero[zero] = ~test.passes(np.flatnonzero(zero), np.zeros(int(zero.sum())))
     lo[zero], hi[zero] = 0.0, 0.0  # the nominal gain already reaches the level
     # coarse brackets where a matrix fails, then fine ones only where the least can be
     _bisect(test, lo, hi, max(rtol, 0.05), ~ok)
