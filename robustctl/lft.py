@@ -27,6 +27,7 @@ from collections.abc import Sequence
 import control
 import numpy as np
 
+from ._names import closed_loop_named
 from .errors import DimensionError
 
 __all__ = [
@@ -378,7 +379,8 @@ def lft_lower(P, K, *, nu: int | None = None, ny: int | None = None) -> control.
     Returns
     -------
     StateSpace
-        The closed loop ``w -> z``.
+        The closed loop ``w -> z``; it keeps P's names of ``w`` and ``z`` where P has
+        names of its own (not python-control's defaults).
 
     Raises
     ------
@@ -410,7 +412,7 @@ def lft_lower(P, K, *, nu: int | None = None, ny: int | None = None) -> control.
             "and reads its last outputs, and at least one input w and one output z of P must "
             "stay external"
         )
-    return star(P, K, nu, ny)
+    return closed_loop_named(star(P, K, nu, ny), P, ny, nu)
 
 
 def lft_upper(M, Delta):

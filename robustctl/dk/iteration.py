@@ -50,6 +50,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from .._names import controller_named
 from .._validate import choice
 from ..errors import (
     AssumptionError,
@@ -452,6 +453,7 @@ def _synthesize(P: ct.StateSpace, problem: _Problem):
 
 def _record(k, problem, K, gamma, scaling: ScalingFit | DGFit | None, t_syn, t_fit, start: int):
     t0 = time.perf_counter()
+    K = controller_named(K, problem.plant.P, problem.plant.nmeas, problem.plant.ncon)
     N = lft_lower(problem.plant.P, K)
     analysis = _analyse(N, problem)
     seconds_mu = time.perf_counter() - t0

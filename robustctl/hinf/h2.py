@@ -19,6 +19,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from .._backends import require
+from .._names import closed_loop_named, controller_named
 from .._summary import Summarized, Summary, num
 from .._threads import single_blas_thread
 from ..errors import AssumptionError, SolverError
@@ -177,7 +178,7 @@ def h2syn(P, nmeas: int | None = None, ncon: int | None = None, *,
     if isinstance(P, GeneralizedPlant):
         gp = as_generalized_plant(P, nmeas, ncon, caller="h2syn")
         P, nmeas, ncon = gp.P, gp.nmeas, gp.ncon
-    P = as_state_space(P, "h2syn")
+    P = original = as_state_space(P, "h2syn")
     check_counts(P, nmeas, ncon, "h2syn")
     check_regularize(regularize, "h2syn")
     slycot = require("slycot", "H2 synthesis (SLICOT SB10HD)")
@@ -186,7 +187,8 @@ def h2syn(P, nmeas: int | None = None, ncon: int | None = None, *,
                               caller="h2syn")
         _require_d11_zero(design.part)
         K, rcond = _sb10hd(design.part, slycot)
-        cl = lft_lower(design.P, K)
+        K = controller_named(K, original, nmeas, ncon)
+        cl = closed_loop_named(lft_lower(design.P, K), original, nmeas, ncon)
         verdict = pole_stability(np.asarray(cl.A, dtype=float))
         norm = _h2_norm(cl) if verdict.stable else math.inf
     return H2Result(K=K, CL=cl, norm=norm, stable=verdict.stable,

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from .._names import feedback_controller_named
 from .._summary import Summarized, Summary, num, system
 from .._validate import finite_lti
 from ..errors import AssumptionError, DimensionError
@@ -124,4 +125,5 @@ def loopsyn(G, Gd, *, factor: float = 1.1) -> LoopShapeResult:
         )
     Wss = ct.ss(W)
     ncf = ncfsyn(G, -Wss, factor=factor)
-    return LoopShapeResult(K=-ncf.K, W=Wss, gamma=ncf.gamma, ncf=ncf)
+    K = feedback_controller_named(-ncf.K, G, reads_outputs=False)
+    return LoopShapeResult(K=K, W=Wss, gamma=ncf.gamma, ncf=ncf)

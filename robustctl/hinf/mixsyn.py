@@ -14,6 +14,7 @@ import numbers
 import control as ct
 import numpy as np
 
+from .._names import given
 from .._validate import finite_lti, finite_real
 from ..errors import AssumptionError, DimensionError
 from ..stability import pole_stability
@@ -179,7 +180,8 @@ def augw(G, W1=None, W2=None, W3=None) -> ct.StateSpace:
         [Z((k3, n1)), Z((k3, n2)), c3, d3 @ Cg],
         [Z((ny, n1)), Z((ny, n2)), Z((ny, n3)), -Cg]])
     D = np.block([[d1, -d1 @ Dg], [Z((k2, ny)), d2], [Z((k3, ny)), d3 @ Dg], [np.eye(ny), -Dg]])
-    inputs = [f"w[{i}]" for i in range(ny)] + [f"u[{i}]" for i in range(nu)]
+    controls = list(G.input_labels) if given(G.input_labels) else [f"u[{i}]" for i in range(nu)]
+    inputs = [f"w[{i}]" for i in range(ny)] + controls
     outputs = ([f"z1[{i}]" for i in range(k1)] + [f"z2[{i}]" for i in range(k2)]
                + [f"z3[{i}]" for i in range(k3)] + [f"v[{i}]" for i in range(ny)])
     return ct.ss(A, np.hstack([Bw, Bu]), C, D, inputs=inputs, outputs=outputs)

@@ -27,6 +27,7 @@ import control as ct
 import numpy as np
 import scipy.linalg as sla
 
+from .._names import feedback_controller_named
 from .._summary import Summarized, Summary, num, system
 from .._validate import finite_lti
 from ..errors import AssumptionError, DimensionError, SolverError
@@ -172,7 +173,7 @@ def ncfsyn(G, W1=None, W2=None, *, factor: float = 1.1) -> NCFResult:
     H = g2 * np.linalg.solve(L.T, Z @ C.T)
     Ks = ct.ss(A + B @ F + H @ (C + D @ F), H, B.T @ X, -D.T)
     gamma = _loop_gain(Gs, Ks)
-    K = W1 * Ks * W2
+    K = feedback_controller_named(W1 * Ks * W2, G)
     return NCFResult(K=K, Ks=Ks, Gs=Gs, gamma=gamma, gamma_min=gamma_min, b=1.0 / gamma,
                      b_max=1.0 / gamma_min)
 

@@ -32,6 +32,7 @@ import control as ct
 import numpy as np
 
 from .._backends import require
+from .._names import closed_loop_named, controller_named
 from .._summary import Summarized, Summary, num, system
 from .._threads import single_blas_thread
 from ..errors import AssumptionError, DimensionError, InfeasibleError, SolverError
@@ -460,7 +461,7 @@ def hinfsyn(P, nmeas: int | None = None, ncon: int | None = None, *,
     if isinstance(P, GeneralizedPlant):
         gp = as_generalized_plant(P, nmeas, ncon, caller="hinfsyn")
         P, nmeas, ncon = gp.P, gp.nmeas, gp.ncon
-    P = as_state_space(P, "hinfsyn")
+    P = original = as_state_space(P, "hinfsyn")
     check_counts(P, nmeas, ncon, "hinfsyn")
     gamma_range = _check_options(gamma_range, rtol, regularize)
     slycot = require("slycot", "H-infinity synthesis (SLICOT SB10AD)")
@@ -474,8 +475,9 @@ def hinfsyn(P, nmeas: int | None = None, ncon: int | None = None, *,
         search = _Search(test, verbose, _certifier(P, part, slycot, verified))
         gamma, lower = _run_search(search, gamma_range, float(rtol))
         gamma, ctrl, norm = _controller(P, part, gamma, float(rtol), slycot, verified)
-        cl = ctrl.cl
-    K = ct.ss(ctrl.Ak, ctrl.Bk, ctrl.Ck, ctrl.Dk)
+        cl = closed_loop_named(ctrl.cl, original, nmeas, ncon)
+    K = controller_named(ct.ss(ctrl.Ak, ctrl.Bk, ctrl.Ck, ctrl.Dk), original, nmeas,
+                         ncon)
     return HinfResult(K=K, CL=cl, gamma=float(gamma), P=P, assumptions=assumptions,
                       iterations=search.iterations, verified_norm=norm.value,
                       peak_frequency=norm.omega, stable=ctrl.max_pole_real < 0.0,
