@@ -14,6 +14,7 @@ __all__ = [
     "RobotModelError",
     "RobustCtlError",
     "SolverError",
+    "UncertainSystemError",
     "UncertaintyError",
 ]
 
@@ -67,6 +68,11 @@ class SolverError(RobustCtlError):
 
 class UncertaintyError(RobustCtlError, ValueError):
     """An uncertain element or block structure is invalid or used inconsistently."""
+
+
+class UncertainSystemError(UncertaintyError, AttributeError):
+    """A function for one LTI system (python-control's ``bode_plot``, ``frequency_response``, …)
+    was given an uncertain system; an AttributeError too, so ``hasattr`` checks stay False."""
 
 
 class BackendMissing(RobustCtlError, ImportError):

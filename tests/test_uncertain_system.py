@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import control
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from robustctl import UComplex, ULTIDyn, UncertainSystem, UReal, lft_lower
-from robustctl.errors import DimensionError, UncertaintyError
+from robustctl.errors import DimensionError, UncertainSystemError, UncertaintyError
 from robustctl.uncertain import append, hstack, umat, vstack
 
 OMEGA = np.logspace(-2, 3, 200)
@@ -335,3 +336,30 @@ def test_feedback_with_a_wrong_shaped_path():
         G.feedback([[1.0, 2.0], [3.0]])
     with pytest.raises(DimensionError, match="right operand is an empty matrix"):
         G * []
+
+
+@pytest.mark.parametrize("plot", [control.bode_plot, control.frequency_response,
+                                  control.nyquist_plot, control.singular_values_plot])
+def test_python_control_functions_refuse_the_family_with_the_remedy(plot):
+    G = _uncertain_msd()
+    with pytest.raises(UncertainSystemError, match=r"T\.nominal.*T\.sample\(20\)") as err:
+        plot(G)
+    assert isinstance(err.value, AttributeError | UncertaintyError)
+
+
+def test_the_remedy_draws_the_nominal_and_samples_and_hasattr_stays_false():
+    G = _uncertain_msd()
+    assert not hasattr(G, "frdata") and getattr(G, "poles", None) is None
+    with pytest.raises(AttributeError) as err:  # a typo is a plain AttributeError
+        _ = G.nominall
+    assert not isinstance(err.value, UncertaintyError)
+    values = G.sample_values(3, rng=0)
+    members = [G.nominal, *(G.substitute(v) for v in values)]
+    resp = control.frequency_response(members, OMEGA[::20])
+    for r, v in zip(resp[1:], values, strict=True):  # the members are the family's, at v
+        np.testing.assert_allclose(r.frdata, G.freqresp(OMEGA[::20], v), rtol=1e-12)
+        direct = _direct_msd(v["m"], v["c"], v["k"])
+        np.testing.assert_allclose(r.frdata, _fr(direct, OMEGA[::20]), rtol=1e-10)
+    out = control.bode_plot(members, OMEGA[::20])
+    assert len(out.lines[0, 0]) == 4  # nominal and three samples on the magnitude axes
+    plt.close("all")

@@ -34,11 +34,12 @@ A generalized plant for H∞/μ design, e.g. inputs ``(u_Δ, r, u)`` and outputs
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
+from functools import cache
 
 import control
 import numpy as np
 
-from ..errors import DimensionError, UncertaintyError
+from ..errors import DimensionError, UncertainSystemError, UncertaintyError
 from ..frequency import system_response
 from ..lft import append as ss_append
 from ..lft import as_statespace, lft_upper
@@ -216,6 +217,20 @@ class UncertainSystem(Operand, wraps="dynamic"):
         nu, ny = self._lft.n_delta
         M = self.M
         return control.StateSpace(M.A, M.B[:, nu:], M.C[ny:, :], M.D[ny:, nu:], M.dt)
+
+    def __getattr__(self, name: str):
+        # reached only when the normal lookup fails: a python-control function treating the
+        # family as one system (ct.bode_plot reads .plot_phase, ct.frequency_response .isctime)
+        if name in _lti_attributes():
+            raise UncertainSystemError(
+                f"UncertainSystem has no attribute {name!r}: it is a family of systems, and "
+                "python-control's functions (bode_plot, frequency_response, nyquist_plot, …) "
+                "take one system. Pass T.nominal for the nominal system, or a list such as "
+                "[T.nominal, *T.sample(20)] for the nominal and 20 random members (what "
+                "MATLAB's bode of a uss draws), or use T.freqresp(omega, values) at given "
+                "values of the uncertain elements.")
+        raise AttributeError(f"'UncertainSystem' object has no attribute {name!r}",
+                             name=name, obj=self)
 
     def __repr__(self) -> str:
         blocks = ", ".join(
@@ -465,6 +480,15 @@ class UncertainSystem(Operand, wraps="dynamic"):
 
 
 # -- helpers -------------------------------------------------------------------------------------
+@cache
+def _lti_attributes() -> frozenset[str]:
+    """Public attribute names of python-control's LTI systems and frequency responses."""
+    examples = (control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]]), control.tf([1.0], [1.0, 1.0]),
+                control.frd([1.0], [1.0]))
+    names = {n for x in examples for n in (*dir(type(x)), *vars(x))}
+    return frozenset(n for n in names if not n.startswith("_"))
+
+
 def _at(part, k: int):
     arr = np.asarray(part)
     return arr[k] if arr.ndim == 3 else part
