@@ -36,6 +36,7 @@ from typing import Literal, Protocol
 
 import numpy as np
 
+from ._summary import Summarized, Summary, num
 from .errors import DimensionError, InvalidOptionError, RobotModelError
 from .robot import Robot, presets
 from .sweep import SweepResult, sweep
@@ -344,8 +345,8 @@ def _evaluate(candidate: int, *, candidates: Sequence[Candidate], task: Task) ->
     }
 
 
-@dataclass(frozen=True)
-class ConfigurationRanking:
+@dataclass(frozen=True, repr=False)
+class ConfigurationRanking(Summarized):
     """Candidates ranked for a task: ``scores[0]`` is the selected configuration.
 
     Attributes
@@ -375,6 +376,23 @@ class ConfigurationRanking:
                 f"{self.scores[0].reachable:.0%} by {self.scores[0].name}); widen the D-H ranges "
                 "(scales, base_offsets) or change the task, as §6.1.1 prescribes")
         return self.candidates[self.scores[0].name]
+
+    def _summary(self) -> Summary:
+        top = self.scores[0]
+        feasible = sum(s.feasible for s in self.scores)
+        head = (f"{top.name} selected for {self.task.name!r}" if top.feasible
+                else f"no candidate reaches {self.task.name!r} (best reach {top.reachable:.0%})")
+        rows = tuple(
+            (f"{i + 1}. {s.name}", f"reach {s.reachable:.0%}, mean cond "
+                                   f"{num(s.condition_mean, 4)}, min manipulability "
+                                   f"{num(s.manipulability_min, 3)}"
+                                   + ("" if s.feasible else " (infeasible)"))
+            for i, s in enumerate(self.scores[:5]))
+        more = len(self.scores) - 5
+        return Summary("configuration ranking",
+                       f"{head}; {feasible} of {len(self.scores)} feasible, by {self.criterion}",
+                       rows + ((("…", f"{more} more in .scores"),) if more > 0 else ()),
+                       ("scores", "candidates", "table"))
 
 
 def select_configuration(
@@ -465,8 +483,8 @@ class Criterion:
     text: str
 
 
-@dataclass(frozen=True)
-class ControlChoice:
+@dataclass(frozen=True, repr=False)
+class ControlChoice(Summarized):
     """The control method for a configuration and path.
 
     Attributes
@@ -484,6 +502,16 @@ class ControlChoice:
     method: str
     reasons: tuple[Criterion, ...]
     dynamics: PathDynamics
+
+    def _summary(self) -> Summary:
+        d = self.dynamics
+        rows = tuple((c.name, f"{c.text} ({'holds' if c.holds else 'fails'})")
+                     for c in self.reasons[:8])
+        return Summary(
+            "control choice", f"{self.family} control, {self.method}",
+            (*rows, ("path dynamics", f"inertia variation {num(d.inertia_variation, 3)}, "
+                                      f"coupling {num(d.coupling, 3)}, gravity range "
+                                      f"{num(d.gravity_variation, 3)}")))
 
 
 Knowledge = Literal["immeasurable", "measurable", "known", "unknown"]
@@ -569,8 +597,8 @@ def select_control(
 
 
 # -- verification ----------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Verification:
+@dataclass(frozen=True, repr=False)
+class Verification(Summarized):
     """The result of checking a control choice along its path.
 
     Attributes
@@ -592,6 +620,15 @@ class Verification:
     metrics: dict
     reasons: tuple[Criterion, ...] = ()
     simulation: object | None = None
+
+    def _summary(self) -> Summary:
+        metrics = ", ".join(f"{k} = {v if isinstance(v, bool | str) else num(v, 4)}"
+                            for k, v in list(self.metrics.items())[:6])
+        rows = [("how", self.how), ("metrics", metrics or "none")]
+        rows += [(c.name, f"{c.text} ({'holds' if c.holds else 'fails'})")
+                 for c in self.reasons[:6]]
+        return Summary("verification", "passed" if self.passed else "FAILED", tuple(rows),
+                       ("metrics", "reasons") + (("simulation",) if self.simulation else ()))
 
 
 class Verifier(Protocol):

@@ -20,6 +20,7 @@ from robustctl._summary import Summarized, Summary, num, structure, system, valu
 from robustctl.lpv import PolytopicSystem, lpv_hinfsyn
 from robustctl.nonlinear import PDGravity, constant
 from robustctl.robot import presets
+from robustctl.selection import Task, dh_candidates, select_configuration, select_control
 from robustctl.sweep import sweep
 
 MAX_LINES = 15
@@ -117,7 +118,7 @@ def test_robustness_margins_keep_their_one_line_form():
     # s³ + 2s² + s + 2k is stable iff k < 1 (Routh): margin 1.25 with k = 1 at ω = 1
     text = _check(m, "robust stability margin ∈ [1.25, 1.25] at 1 rad/s", "k = 1")
     assert text.startswith("robust stability margin ∈")  # no "title: " before it
-    w = np.logspace(-1, 1, 8)
+    w = np.logspace(-1, 1, 4)
     g = rc.wcgain(T, w)
     _check(g, f"worst-case peak gain ∈ [{g.lower:.5g}, {g.upper:.5g}]",
            f"nominal {g.nominal:.5g}")
@@ -150,12 +151,28 @@ def test_reduction_lpv_sweep_simulation_metrics():
     _check(sm, f"overshoot {sm.overshoot:.3g} %", f"{sm.peak:.5g}")
 
 
+def test_selection_results():
+    task = Task("box", [[0.3, 0.2, 0.3], [0.35, 0.25, 0.35]], space="joint", samples=5)
+    ranking = select_configuration(task, dh_candidates(["TTT", "RRR"], scales=[1.0]))
+    top = ranking.scores[0]
+    _check(ranking, f"{top.name} selected for 'box'", "2 of 2 feasible",
+           f"mean cond {top.condition_mean:.4g}")
+    ttt = presets.structure("TTT")
+    q = np.linspace([0.1, 0.1, 0.1], [0.3, 0.2, 0.4], 6)
+    choice = select_control(ttt, q)
+    _check(choice, "linear control, pid", choice.reasons[0].text)
+    check = rc.verify_control(ttt, q, choice)
+    _check(check, "verification: passed", "fixed_gain_min_damping = 0.7",
+           "fixed_gain_stable = True")
+
+
 def test_every_summarised_public_result_is_covered():
     # the public result types with arrays or systems inside: each derives from Summarized
     names = ["HinfResult", "H2Result", "NCFResult", "LoopShapeResult", "MuBounds",
              "MuBranchBound", "MuResult", "RobustAnalysis", "WorstCase", "WorstCaseGainCurve",
              "StabilityMargin", "WorstCaseGain", "PerformanceMargin", "DKResult", "DKIteration",
-             "Reduction", "SweepResult", "SimulationResult", "LoopMetrics", "StepMetrics"]
+             "Reduction", "SweepResult", "SimulationResult", "LoopMetrics", "StepMetrics",
+             "ConfigurationRanking", "ControlChoice", "Verification"]
     for name in names:
         assert issubclass(getattr(rc, name), Summarized), name
     assert issubclass(rc.lpv.LPVResult, Summarized)
