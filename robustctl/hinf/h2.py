@@ -19,6 +19,8 @@ import numpy as np
 import scipy.linalg as sla
 
 from .._backends import require
+from .._names import closed_loop_named, controller_named
+from .._summary import Summarized, Summary, num
 from .._threads import single_blas_thread
 from ..errors import AssumptionError, SolverError
 from ..lft import lft_lower
@@ -26,6 +28,7 @@ from ..plant import GeneralizedPlant, Partition, as_generalized_plant
 from ..stability import pole_stability
 from .assumptions import HinfAssumptions
 from .design_plant import as_state_space, check_counts, check_regularize, design_plant
+from .synthesis import hinf_summary
 
 __all__ = ["H2Result", "h2syn"]
 
@@ -34,8 +37,8 @@ _D11_TOL = 100.0 * np.finfo(float).eps
 _RANK_INFO = {1: "D12 is not of full column rank", 2: "D21 is not of full row rank"}
 
 
-@dataclass(frozen=True)
-class H2Result:
+@dataclass(frozen=True, repr=False)
+class H2Result(Summarized):
     """Outcome of an H2 synthesis.
 
     Attributes
@@ -73,6 +76,10 @@ class H2Result:
     assumptions: HinfAssumptions
     rcond: tuple[float, ...]
     regularization: str = ""
+
+    def _summary(self) -> Summary:
+        return hinf_summary("H2 synthesis", self, f"‖F_l(P,K)‖₂ = {num(self.norm)}",
+                            [("‖F_l(P,K)‖₂", num(self.norm))])
 
 
 def _require_d11_zero(part: Partition) -> None:
@@ -171,7 +178,7 @@ def h2syn(P, nmeas: int | None = None, ncon: int | None = None, *,
     if isinstance(P, GeneralizedPlant):
         gp = as_generalized_plant(P, nmeas, ncon, caller="h2syn")
         P, nmeas, ncon = gp.P, gp.nmeas, gp.ncon
-    P = as_state_space(P, "h2syn")
+    P = original = as_state_space(P, "h2syn")
     check_counts(P, nmeas, ncon, "h2syn")
     check_regularize(regularize, "h2syn")
     slycot = require("slycot", "H2 synthesis (SLICOT SB10HD)")
@@ -180,7 +187,8 @@ def h2syn(P, nmeas: int | None = None, ncon: int | None = None, *,
                               caller="h2syn")
         _require_d11_zero(design.part)
         K, rcond = _sb10hd(design.part, slycot)
-        cl = lft_lower(design.P, K)
+        K = controller_named(K, original, nmeas, ncon)
+        cl = closed_loop_named(lft_lower(design.P, K), original, nmeas, ncon)
         verdict = pole_stability(np.asarray(cl.A, dtype=float))
         norm = _h2_norm(cl) if verdict.stable else math.inf
     return H2Result(K=K, CL=cl, norm=norm, stable=verdict.stable,

@@ -26,6 +26,8 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from .._names import feedback_controller_named
+from .._summary import Summarized, Summary, num, system
 from .._validate import finite_lti
 from ..errors import AssumptionError, DimensionError, SolverError
 from ..frequency import log_grid, system_response
@@ -38,8 +40,8 @@ __all__ = ["LoopShapeResult", "loopsyn"]
 _LOG = logging.getLogger("robustctl.hinf")
 
 
-@dataclass(frozen=True)
-class LoopShapeResult:
+@dataclass(frozen=True, repr=False)
+class LoopShapeResult(Summarized):
     """Outcome of :func:`loopsyn`.
 
     Attributes
@@ -63,10 +65,17 @@ class LoopShapeResult:
     ncf: NCFResult
     fit_error: float = 0.0
 
-    def __str__(self) -> str:
+    def _summary(self) -> Summary:
         fit = f", shape fitted to {self.fit_error:.2%}" if self.fit_error else ""
-        return (f"loopsyn: γ = {self.gamma:.5g} (b = {self.ncf.b:.4g}), controller of order "
-                f"{self.K.nstates}{fit}")
+        return Summary(
+            "loopsyn",
+            f"γ = {num(self.gamma)} (b = {num(self.ncf.b, 4)}), controller of order "
+            f"{self.K.nstates}{fit}",
+            (("γ", f"{num(self.gamma)} (γ_min = {num(self.ncf.gamma_min)})"),
+             ("controller K", system(self.K)),
+             ("pre-compensator W", system(self.W)),
+             ("shape error ‖GW − Gd‖/‖Gd‖", num(self.fit_error, 3))),
+            ("K", "W", "ncf"))
 
 
 def _lti(name: str, sys) -> ct.StateSpace:
@@ -231,4 +240,5 @@ def loopsyn(G, Gd, *, factor: float = 1.1, fit_tol: float = 0.05, max_order: int
     else:
         Wss, error = _mimo_weight(G, Gd, fit_tol, max_order, verbose)
     ncf = ncfsyn(G, -Wss, factor=factor)
-    return LoopShapeResult(K=-ncf.K, W=Wss, gamma=ncf.gamma, ncf=ncf, fit_error=error)
+    K = feedback_controller_named(-ncf.K, G, reads_outputs=False)
+    return LoopShapeResult(K=K, W=Wss, gamma=ncf.gamma, ncf=ncf, fit_error=error)

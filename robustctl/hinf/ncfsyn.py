@@ -27,6 +27,8 @@ import control as ct
 import numpy as np
 import scipy.linalg as sla
 
+from .._names import feedback_controller_named
+from .._summary import Summarized, Summary, num, system
 from .._validate import finite_lti
 from ..errors import AssumptionError, DimensionError, SolverError
 from ..norms import hinf_norm
@@ -35,8 +37,8 @@ from ..stability import pole_stability
 __all__ = ["NCFResult", "ncfsyn"]
 
 
-@dataclass(frozen=True)
-class NCFResult:
+@dataclass(frozen=True, repr=False)
+class NCFResult(Summarized):
     """Outcome of a Glover–McFarlane loop-shaping design.
 
     Attributes
@@ -65,12 +67,17 @@ class NCFResult:
     b: float
     b_max: float
 
-    def __str__(self) -> str:
-        return (
-            f"ncfsyn: b = {self.b:.4g} (γ = {self.gamma:.5g}), optimal b_max = "
-            f"{self.b_max:.4g} (γ_min = {self.gamma_min:.5g}), controller of order "
-            f"{self.K.nstates}"
-        )
+    def _summary(self) -> Summary:
+        return Summary(
+            "ncfsyn",
+            f"b = {num(self.b, 4)} (γ = {num(self.gamma)}), optimal b_max = "
+            f"{num(self.b_max, 4)} (γ_min = {num(self.gamma_min)}), controller of order "
+            f"{self.K.nstates}",
+            (("stability margin b", f"{num(self.b, 4)} of at most {num(self.b_max, 4)}"),
+             ("γ", f"{num(self.gamma)} (γ_min = {num(self.gamma_min)})"),
+             ("controller K", system(self.K)),
+             ("shaped plant Gs", system(self.Gs))),
+            ("K", "Ks", "Gs"))
 
 
 def _system(name: str, sys, default_size: int | None):
@@ -166,7 +173,7 @@ def ncfsyn(G, W1=None, W2=None, *, factor: float = 1.1) -> NCFResult:
     H = g2 * np.linalg.solve(L.T, Z @ C.T)
     Ks = ct.ss(A + B @ F + H @ (C + D @ F), H, B.T @ X, -D.T)
     gamma = _loop_gain(Gs, Ks)
-    K = W1 * Ks * W2
+    K = feedback_controller_named(W1 * Ks * W2, G)
     return NCFResult(K=K, Ks=Ks, Gs=Gs, gamma=gamma, gamma_min=gamma_min, b=1.0 / gamma,
                      b_max=1.0 / gamma_min)
 

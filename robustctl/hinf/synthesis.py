@@ -32,6 +32,8 @@ import control as ct
 import numpy as np
 
 from .._backends import require
+from .._names import closed_loop_named, controller_named
+from .._summary import Summarized, Summary, num, system
 from .._threads import single_blas_thread
 from ..errors import AssumptionError, DimensionError, InfeasibleError, SolverError
 from ..lft import lft_lower
@@ -53,8 +55,8 @@ _BACKOFF_STEPS = 6  # controller tried at γ (1 + rtol)^k, k < 6, until it verif
 _COARSE_BACKOFF = (1.01, 1.03, 1.1, 1.3)  # ... then at these multiples of γ
 
 
-@dataclass(frozen=True)
-class HinfResult:
+@dataclass(frozen=True, repr=False)
+class HinfResult(Summarized):
     """Outcome of an H-infinity synthesis.
 
     Attributes
@@ -115,6 +117,30 @@ class HinfResult:
     gamma_lower: float
     rcond: tuple[float, ...]
     regularization: str = ""
+
+    def _summary(self) -> Summary:
+        return hinf_summary("H∞ synthesis", self, f"γ = {num(self.gamma)}", [
+            ("γ", f"{num(self.gamma)} (lower bound {num(self.gamma_lower)}, "
+                  f"{self.iterations} γ iterations)"),
+            ("verified ‖F_l(P,K)‖∞", f"{num(self.verified_norm)} at "
+                                     f"{num(self.peak_frequency, 4)} rad/s"),
+        ])
+
+
+def hinf_summary(title: str, res, measure: str, first: list) -> Summary:
+    """The summary shared by :class:`HinfResult` and :class:`~robustctl.hinf.H2Result`."""
+    verdict = "stable" if res.stable else "NOT stable"
+    failing = res.assumptions.failures()
+    rows = [*first,
+            ("controller K", system(res.K)),
+            ("plant P", system(res.P)),
+            ("closed loop", f"{verdict}, max Re(pole) = {num(res.max_pole_real, 4)}"),
+            ("assumptions", "A1–A4 hold" if not failing else f"{', '.join(failing)} fail"),
+            ("min rcond", num(min(res.rcond), 3) if res.rcond else "n.a.")]
+    if res.regularization:
+        rows.append(("regularization", res.regularization))
+    return Summary(title, f"{measure}, controller order {res.K.nstates}, closed loop {verdict}",
+                   tuple(rows), ("K", "CL", "P"))
 
 
 @dataclass(frozen=True)
@@ -449,16 +475,18 @@ def hinfsyn(P, nmeas: int | None = None, ncon: int | None = None, *,
     if isinstance(P, GeneralizedPlant):
         gp = as_generalized_plant(P, nmeas, ncon, caller="hinfsyn")
         P, nmeas, ncon = gp.P, gp.nmeas, gp.ncon
-    P = as_state_space(P, "hinfsyn", discrete_ok=True)
+    P = original = as_state_space(P, "hinfsyn", discrete_ok=True)
     check_counts(P, nmeas, ncon, "hinfsyn")
     gamma_range = _check_options(gamma_range, rtol, regularize)
     if P.dt:
         from .discrete import discrete_hinfsyn
 
         T = 1.0 if P.dt is True else float(P.dt)
-        return discrete_hinfsyn(P, nmeas, ncon, T, gamma_range=gamma_range, rtol=float(rtol),
-                                regularize=regularize, verbose=verbose, hinfsyn=hinfsyn,
-                                result=HinfResult)
+        res = discrete_hinfsyn(P, nmeas, ncon, T, gamma_range=gamma_range, rtol=float(rtol),
+                               regularize=regularize, verbose=verbose, hinfsyn=hinfsyn,
+                               result=HinfResult)
+        controller_named(res.K, original, nmeas, ncon)
+        return res
     slycot = require("slycot", "H-infinity synthesis (SLICOT SB10AD)")
     with single_blas_thread():
         design = design_plant(P, nmeas, ncon, regularize=regularize, verbose=verbose,
@@ -470,8 +498,9 @@ def hinfsyn(P, nmeas: int | None = None, ncon: int | None = None, *,
         search = _Search(test, verbose, _certifier(P, part, slycot, verified))
         gamma, lower = _run_search(search, gamma_range, float(rtol))
         gamma, ctrl, norm = _controller(P, part, gamma, float(rtol), slycot, verified)
-        cl = ctrl.cl
-    K = ct.ss(ctrl.Ak, ctrl.Bk, ctrl.Ck, ctrl.Dk)
+        cl = closed_loop_named(ctrl.cl, original, nmeas, ncon)
+    K = controller_named(ct.ss(ctrl.Ak, ctrl.Bk, ctrl.Ck, ctrl.Dk), original, nmeas,
+                         ncon)
     return HinfResult(K=K, CL=cl, gamma=float(gamma), P=P, assumptions=assumptions,
                       iterations=search.iterations, verified_norm=norm.value,
                       peak_frequency=norm.omega, stable=ctrl.max_pole_real < 0.0,
