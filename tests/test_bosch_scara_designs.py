@@ -39,7 +39,9 @@ def calls(monkeypatch):
 
 def test_the_mu_design_is_computed_once_per_quick_setting(calls):
     study = Designs()
+    assert study.designed_mu(quick=True) is None and calls == []  # asking designs nothing
     quick = study.mu(quick=True, verbose=True)
+    assert study.designed_mu(quick=True) is quick and study.designed_mu(quick=False) is None
     assert study.mu(quick=True) is quick  # verbose is not part of the key
     full = study.mu(quick=False)
     assert full is not quick and study.mu(quick=False) is full
@@ -84,7 +86,7 @@ def test_the_report_hands_one_designs_to_the_sections_that_use_designs():
     takes = {sid for sid in SECTION_IDS
              if "context" in inspect.signature(REPORT.load(sid)).parameters}
     assert takes == {"nominal_mixsyn", "robust_hinf", "robust_hinf_mu", "mu_synthesis",
-                     "hinf_vs_mu", "order_reduction", "jm_sensitivity"}
+                     "hinf_vs_mu", "order_reduction", "jm_sensitivity", "nonlinear_control"}
 
 
 def test_thesis_reduced_controller_is_the_printed_order_4_controller():

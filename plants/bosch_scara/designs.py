@@ -554,3 +554,7 @@ class Designs:
     def mu(self, *, quick: bool, verbose: bool = False) -> MuDesign:
         """The §4.6.3 μ controller (:func:`mu_controller`); ``verbose`` only for the first call."""
         return self._once(("mu", bool(quick)), lambda: mu_controller(quick=quick, verbose=verbose))
+
+    def designed_mu(self, *, quick: bool) -> MuDesign | None:
+        """The μ controller if this instance has designed it already, else None (no D-K run)."""
+        return self._kept.get(("mu", bool(quick)))  # type: ignore[return-value]

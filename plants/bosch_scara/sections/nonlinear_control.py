@@ -227,8 +227,7 @@ def _cached_mu(study: Designs, quick: bool):
     """The μ controller if this build has designed it already (no D-K run in quick mode)."""
     if not quick:
         return study.mu(quick=False)
-    # Designs keeps its results under ("mu", quick); peeking avoids starting a D-K iteration
-    return study._kept.get(("mu", True))
+    return study.designed_mu(quick=True)
 
 
 def _chapter4_controllers(study: Designs, quick: bool, verbose: bool) -> tuple[dict, list]:
