@@ -140,7 +140,7 @@ def _warm_upper(layout, M, stride):
     """Upper bounds over the stack: every ``stride``-th point cold, the rest warm-started."""
     N = M.shape[0]
     coarse = np.unique(np.r_[np.arange(0, N, stride), N - 1])
-    first = _upper.upper_bound(layout, M[coarse])
+    first = _upper.upper_bound(layout, M[coarse], polish=False)
     theta = np.empty((N, layout.n_params))
     pos = np.abs(coarse[None, :] - np.arange(N)[:, None]).argmin(axis=1)  # nearest solved point
     theta[:] = first.theta[pos]
@@ -157,7 +157,7 @@ def _warm_upper(layout, M, stride):
         # either alone can stall, and any scalings give a valid bound.
         near = np.linalg.norm(M[rest] - M[coarse[pos[rest]]], axis=(1, 2))
         near = near <= _NEAR * np.linalg.norm(M[rest], axis=(1, 2))
-        cold = _upper.upper_bound(layout, M[rest])
+        cold = _upper.upper_bound(layout, M[rest], polish=False)
         upper[rest], theta[rest], top[rest], gsc[rest] = (
             cold.upper,
             cold.theta,
@@ -166,7 +166,9 @@ def _warm_upper(layout, M, stride):
         )
         idx = rest[near]
         if idx.size:
-            warm = _upper.upper_bound(layout, M[idx], theta0=theta_nb[idx], warm=True)
+            warm = _upper.upper_bound(
+                layout, M[idx], theta0=theta_nb[idx], warm=True, polish=False
+            )
             better = warm.upper < upper[idx]
             sel = idx[better]
             upper[sel], theta[sel], top[sel] = (
@@ -174,7 +176,10 @@ def _warm_upper(layout, M, stride):
                 warm.theta[better],
                 warm.top[better],
             )
-    return _upper.UpperSolution(upper=upper, theta=theta, g_scale=gsc, top=top)
+    # one Newton polish of the chosen point per frequency (diagonal scalings only)
+    return _upper.polish_upper(
+        layout, M, _upper.UpperSolution(upper=upper, theta=theta, g_scale=gsc, top=top)
+    )
 
 
 def _refine_peak(layout, evaluate, omega, sol, k, rounds=6):

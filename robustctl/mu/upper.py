@@ -28,6 +28,7 @@ from .layout import Layout
 __all__ = [
     "UpperSolution",
     "osborne_start",
+    "polish_upper",
     "start_value",
     "start_vectors",
     "upper_bound",
@@ -38,6 +39,8 @@ __all__ = [
 # gap (≤ t·log n, i.e. a few 1e-6 relative on β).
 _TEMPERATURES = (1e-2, 1e-4, 1e-6)
 _WARM_TEMPERATURES = (1e-4, 1e-6)
+# Diagonal scalings (every scalar block unrepeated): Newton polish at these temperatures after BFGS.
+_NEWTON = (1e-6, 1e-7)
 # Box on the parameters: D ratios up to e^{±2·25} and |G̃| up to sinh(15) ≈ 1.6e6 σ̄(M). Optimal
 # scalings at infinity (decoupled blocks) are approached to ~1e-6 relative inside it, and the
 # eigenvalue problems stay well conditioned.
@@ -286,10 +289,13 @@ def upper_bound(
     theta0: np.ndarray | None = None,
     warm: bool = False,
     max_iter: int = 60,
+    polish: bool = True,
 ) -> UpperSolution:
     """Minimise the D,G bound for every matrix of the stack ``M`` (N, nc, nr).
 
     Each matrix is divided by its σ̄ first, so the computation for αM (α > 0) is that for M.
+    With diagonal scalings the BFGS result is polished by Newton steps (:func:`polish_upper`)
+    unless ``polish=False`` (a caller choosing between several solves polishes the chosen one).
     """
     N = M.shape[0]
     sig = np.linalg.norm(M, ord=2, axis=(1, 2))
@@ -309,8 +315,48 @@ def upper_bound(
             layout, M[live], theta[live], ones[live], np.full(live.size, tau), lam[live], max_iter
         )
     _, _, lam, top = _objective(layout, M, theta, ones, ones, ones)
+    if polish and newton_polishes(layout):
+        theta, lam, top = _polish(layout, M, theta, lam, top, ~zero)
     upper = unit * np.sqrt(np.maximum(lam, 0.0))
     return UpperSolution(upper=upper, theta=theta, g_scale=unit, top=top)
+
+
+def polish_upper(layout: Layout, M: np.ndarray, sol: UpperSolution) -> UpperSolution:
+    """``sol`` (from ``upper_bound(..., polish=False)`` on ``M``) with the Newton polish applied."""
+    if not newton_polishes(layout):
+        return sol
+    unit = sol.g_scale
+    Mn = M / unit[:, None, None]
+    ones = np.ones(M.shape[0])
+    _, _, lam, top = _objective(layout, Mn, sol.theta, ones, ones, ones)
+    theta, lam, top = _polish(layout, Mn, sol.theta, lam, top, sol.upper > 0)
+    upper = np.minimum(unit * np.sqrt(np.maximum(lam, 0.0)), sol.upper)
+    return UpperSolution(upper=upper, theta=theta, g_scale=unit, top=top)
+
+
+def _polish(layout, M, theta, lam, top, live):
+    """Newton path-following from the BFGS end point; per matrix the smaller λ_max is kept.
+
+    BFGS often ends at its iteration budget a few 1e-4 above the minimum; Newton steps with the
+    exact Hessian (upper_newton) finish the descent where its model holds. Any scalings give a
+    valid bound, so a matrix where Newton does not improve keeps the BFGS point.
+    """
+    from .upper_newton import newton_path
+
+    live = np.flatnonzero(live & (lam > 0))
+    if live.size == 0:
+        return theta, lam, top
+    box = np.full(layout.n_params, _LOG_BOUND)
+    if layout.has_g:
+        box[layout.g_columns] = _G_BOUND
+    ones = np.ones(live.size)
+    new = newton_path(layout, M[live], theta[live], _NEWTON, box)
+    _, _, lam_n, top_n = _objective(layout, M[live], new, ones, ones, ones)
+    better = lam_n < lam[live]
+    sel = live[better]
+    theta, lam, top = theta.copy(), lam.copy(), top.copy()
+    theta[sel], lam[sel], top[sel] = new[better], lam_n[better], top_n[better]
+    return theta, lam, top
 
 
 def start_value(layout: Layout, M: np.ndarray, theta: np.ndarray) -> np.ndarray:
@@ -320,6 +366,11 @@ def start_value(layout: Layout, M: np.ndarray, theta: np.ndarray) -> np.ndarray:
     return _objective(layout, M, theta, g_scale, ones, ones)[2]
 
 
+def newton_polishes(layout: Layout) -> bool:
+    """Whether ``upper_bound`` polishes with Newton steps: diagonal scalings (upper_newton)."""
+    return layout.low_c is None and layout.n_params > 0
+
+
 def upper_bound_from(layout: Layout, M: np.ndarray, theta_prev: np.ndarray) -> UpperSolution:
     """The better of a cold solve (Osborne start) and a warm one from ``theta_prev``.
 
@@ -327,15 +378,16 @@ def upper_bound_from(layout: Layout, M: np.ndarray, theta_prev: np.ndarray) -> U
     on real blocks (G far out where μ vanished; a restart at a higher temperature from a good
     point can drift into such a valley), and rarely both do.
     """
-    cold = upper_bound(layout, M)
-    warm = upper_bound(layout, M, theta0=theta_prev, warm=True)
+    cold = upper_bound(layout, M, polish=False)
+    warm = upper_bound(layout, M, theta0=theta_prev, warm=True, polish=False)
     pick = warm.upper < cold.upper
-    return UpperSolution(
+    best = UpperSolution(
         upper=np.where(pick, warm.upper, cold.upper),
         theta=np.where(pick[:, None], warm.theta, cold.theta),
         g_scale=cold.g_scale,
         top=np.where(pick[:, None], warm.top, cold.top),
     )
+    return polish_upper(layout, M, best)
 
 
 def start_vectors(
