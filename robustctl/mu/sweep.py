@@ -29,6 +29,7 @@ from .layout import layout_of
 __all__ = ["MuResult", "mussv"]
 
 _NEAR = 0.25  # relative distance of a neighbour's matrix below which its scalings are reused
+_POLISH_NEAR_PEAK = 0.8  # grid points whose bound is above this fraction of the peak get polished
 
 
 @dataclass(frozen=True)
@@ -176,10 +177,19 @@ def _warm_upper(layout, M, stride):
                 warm.theta[better],
                 warm.top[better],
             )
-    # one Newton polish of the chosen point per frequency (diagonal scalings only)
-    return _upper.polish_upper(
-        layout, M, _upper.UpperSolution(upper=upper, theta=theta, g_scale=gsc, top=top)
+    # one Newton polish of the chosen point (diagonal scalings only), where the bound is near its
+    # peak: the margin depends on those points, and polishing all costs ~40 % more time
+    near_peak = np.flatnonzero(upper >= _POLISH_NEAR_PEAK * upper.max())
+    part = _upper.polish_upper(
+        layout,
+        M[near_peak],
+        _upper.UpperSolution(
+            upper=upper[near_peak], theta=theta[near_peak], g_scale=gsc[near_peak],
+            top=top[near_peak],
+        ),
     )
+    upper[near_peak], theta[near_peak], top[near_peak] = part.upper, part.theta, part.top
+    return _upper.UpperSolution(upper=upper, theta=theta, g_scale=gsc, top=top)
 
 
 def _refine_peak(layout, evaluate, omega, sol, k, rounds=6):

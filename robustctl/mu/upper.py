@@ -39,8 +39,11 @@ __all__ = [
 # gap (≤ t·log n, i.e. a few 1e-6 relative on β).
 _TEMPERATURES = (1e-2, 1e-4, 1e-6)
 _WARM_TEMPERATURES = (1e-4, 1e-6)
-# Diagonal scalings (every scalar block unrepeated): Newton polish at these temperatures after BFGS.
-_NEWTON = (1e-6, 1e-7)
+# Diagonal scalings (every scalar block unrepeated): Newton polish at this temperature after BFGS,
+# at most _NEWTON_ITER steps (on bench/mu.py's 16-block problem 10 steps give 3/4 of the gain of
+# 40 steps and a second stage at 1e-7, for a third of the time).
+_NEWTON = (1e-6,)
+_NEWTON_ITER = 10
 # Box on the parameters: D ratios up to e^{±2·25} and |G̃| up to sinh(15) ≈ 1.6e6 σ̄(M). Optimal
 # scalings at infinity (decoupled blocks) are approached to ~1e-6 relative inside it, and the
 # eigenvalue problems stay well conditioned.
@@ -350,7 +353,7 @@ def _polish(layout, M, theta, lam, top, live):
     if layout.has_g:
         box[layout.g_columns] = _G_BOUND
     ones = np.ones(live.size)
-    new = newton_path(layout, M[live], theta[live], _NEWTON, box)
+    new = newton_path(layout, M[live], theta[live], _NEWTON, box, max_iter=_NEWTON_ITER)
     _, _, lam_n, top_n = _objective(layout, M[live], new, ones, ones, ones)
     better = lam_n < lam[live]
     sel = live[better]
