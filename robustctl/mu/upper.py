@@ -15,6 +15,8 @@ The minimum of λ_max over (D, G) is a generalized-eigenvalue problem (quasi-con
 BFGS on the soft maximum ``t·log Σ exp(λ_i/t)`` with the temperature t lowered in stages, every
 matrix of the stack advancing in the same vectorised step. Starting point: Osborne balancing of
 the block norms. Any (D, G) gives a valid bound, so the returned bound is λ_max at the final point.
+With diagonal scalings (no repeated scalar block) the BFGS point is then polished by Newton steps
+with the exact Hessian (:mod:`robustctl.mu.upper_newton`), kept only where the bound drops.
 """
 
 from __future__ import annotations
