@@ -34,6 +34,7 @@ _log = logging.getLogger("robustctl.mu")
 __all__ = ["MuResult", "mussv"]
 
 _NEAR = 0.25  # relative distance of a neighbour's matrix below which its scalings are reused
+_POLISH_NEAR_PEAK = 0.8  # grid points whose bound is above this fraction of the peak get polished
 
 
 @dataclass(frozen=True, repr=False)
@@ -207,7 +208,7 @@ def _warm_upper(layout, M, stride):
     """Upper bounds over the stack: every ``stride``-th point cold, the rest warm-started."""
     N = M.shape[0]
     coarse = np.unique(np.r_[np.arange(0, N, stride), N - 1])
-    first = _upper.upper_bound(layout, M[coarse])
+    first = _upper.upper_bound(layout, M[coarse], polish=False)
     theta = np.empty((N, layout.n_params))
     pos = np.abs(coarse[None, :] - np.arange(N)[:, None]).argmin(axis=1)  # nearest solved point
     theta[:] = first.theta[pos]
@@ -224,7 +225,7 @@ def _warm_upper(layout, M, stride):
         # either alone can stall, and any scalings give a valid bound.
         near = np.linalg.norm(M[rest] - M[coarse[pos[rest]]], axis=(1, 2))
         near = near <= _NEAR * np.linalg.norm(M[rest], axis=(1, 2))
-        cold = _upper.upper_bound(layout, M[rest])
+        cold = _upper.upper_bound(layout, M[rest], polish=False)
         upper[rest], theta[rest], top[rest], gsc[rest] = (
             cold.upper,
             cold.theta,
@@ -233,7 +234,9 @@ def _warm_upper(layout, M, stride):
         )
         idx = rest[near]
         if idx.size:
-            warm = _upper.upper_bound(layout, M[idx], theta0=theta_nb[idx], warm=True)
+            warm = _upper.upper_bound(
+                layout, M[idx], theta0=theta_nb[idx], warm=True, polish=False
+            )
             better = warm.upper < upper[idx]
             sel = idx[better]
             upper[sel], theta[sel], top[sel] = (
@@ -241,6 +244,18 @@ def _warm_upper(layout, M, stride):
                 warm.theta[better],
                 warm.top[better],
             )
+    # one Newton polish of the chosen point (diagonal scalings only), where the bound is near its
+    # peak: the margin depends on those points, and polishing all costs ~40 % more time
+    near_peak = np.flatnonzero(upper >= _POLISH_NEAR_PEAK * upper.max())
+    part = _upper.polish_upper(
+        layout,
+        M[near_peak],
+        _upper.UpperSolution(
+            upper=upper[near_peak], theta=theta[near_peak], g_scale=gsc[near_peak],
+            top=top[near_peak],
+        ),
+    )
+    upper[near_peak], theta[near_peak], top[near_peak] = part.upper, part.theta, part.top
     return _upper.UpperSolution(upper=upper, theta=theta, g_scale=gsc, top=top)
 
 
