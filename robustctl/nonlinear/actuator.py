@@ -33,6 +33,21 @@ def _arr(value, n: int, name: str, *, positive: bool) -> np.ndarray:
     return a
 
 
+#: The motor/gear/spring parameters and whether each must be > 0 (else >= 0).
+_MECHANICS = (("Jm", True), ("Fv", False), ("N", True), ("Ks", True), ("Ds", False))
+
+
+def _check_fields(servo, fields) -> None:
+    """Validate a servo's joint indices and per-joint parameters in place (frozen dataclass)."""
+    j = tuple(int(x) for x in servo.joints)
+    if not j or len(set(j)) != len(j) or min(j) < 0:
+        raise DimensionError(f"joints must be distinct indices >= 0, got {servo.joints!r}")
+    object.__setattr__(servo, "joints", j)
+    for name, positive in fields:
+        object.__setattr__(servo, name, _arr(getattr(servo, name), len(j), name,
+                                             positive=positive))
+
+
 @dataclass(frozen=True, eq=False)
 class JointServo:
     """Motor + gear + torsion spring on each joint listed in ``joints`` (0-based).
@@ -60,14 +75,7 @@ class JointServo:
     Ds: np.ndarray
 
     def __post_init__(self) -> None:
-        j = tuple(int(x) for x in self.joints)
-        if not j or len(set(j)) != len(j) or min(j) < 0:
-            raise DimensionError(f"joints must be distinct indices >= 0, got {self.joints!r}")
-        object.__setattr__(self, "joints", j)
-        k = len(j)
-        for name, pos in (("Jm", True), ("Fv", False), ("N", True), ("Ks", True),
-                          ("Ds", False)):
-            object.__setattr__(self, name, _arr(getattr(self, name), k, name, positive=pos))
+        _check_fields(self, _MECHANICS)
 
     @property
     def n_states(self) -> int:
@@ -148,15 +156,8 @@ class CurrentLoopServo:
     Ki: np.ndarray
 
     def __post_init__(self) -> None:
-        j = tuple(int(x) for x in self.joints)
-        if not j or len(set(j)) != len(j) or min(j) < 0:
-            raise DimensionError(f"joints must be distinct indices >= 0, got {self.joints!r}")
-        object.__setattr__(self, "joints", j)
-        k = len(j)
-        for name, pos in (("Jm", True), ("Fv", False), ("N", True), ("Ks", True),
-                          ("Ds", False), ("Km", True), ("Rm", False), ("Lm", True),
-                          ("Kp", False), ("Ki", False)):
-            object.__setattr__(self, name, _arr(getattr(self, name), k, name, positive=pos))
+        _check_fields(self, (*_MECHANICS, ("Km", True), ("Rm", False), ("Lm", True),
+                             ("Kp", False), ("Ki", False)))
 
     @property
     def n_states(self) -> int:
