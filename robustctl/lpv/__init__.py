@@ -2,7 +2,9 @@
 
 - :class:`PolytopicSystem`: vertex systems, their parameter values, convex coordinates, ``at(p)``.
 - :func:`quadratic_hinf`: quadratic H∞ performance (one Lyapunov matrix for all vertices).
-- :func:`lpv_hinfsyn`: Apkarian-Gahinet polytopic gain-scheduled H∞ synthesis -> :class:`LPVResult`.
+- :func:`lpv_hinfsyn`: Apkarian-Gahinet polytopic gain-scheduled H∞ synthesis -> :class:`LPVResult`;
+  with ``lyapunov="affine" | "basis"`` and ``rate_bounds`` the parameter-dependent Lyapunov
+  (rate-bounded) design of Wu (1995), Apkarian & Adams (1998) -> :class:`RateBoundedResult`.
 - :func:`simulate_lpv`, :func:`frozen_step_responses`: the scheduled loop along p(t) / frozen p.
 """
 
@@ -11,6 +13,7 @@ from __future__ import annotations
 from ._plant import add_prefilter
 from .analysis import quadratic_hinf
 from .polytope import AffineCheck, PolytopicSystem, box_corners, system_matrix
+from .rate_result import RateBoundedResult
 from .result import LPVResult
 from .simulate import TrackingMetrics, frozen_step_responses, simulate_lpv, tracking_metrics
 from .synthesis import lpv_gamma_opt, lpv_hinfsyn
@@ -19,6 +22,7 @@ __all__ = [
     "AffineCheck",
     "LPVResult",
     "PolytopicSystem",
+    "RateBoundedResult",
     "TrackingMetrics",
     "add_prefilter",
     "box_corners",

@@ -139,14 +139,15 @@ def max_eig(M: np.ndarray) -> float:
     return float(np.linalg.eigvalsh((M + M.T) / 2)[-1])
 
 
-def brl_residual(A, B, C, D, X: np.ndarray, gamma: float) -> float:
+def brl_residual(A, B, C, D, X: np.ndarray, gamma: float, dX: np.ndarray | None = None) -> float:
     """Largest eigenvalue of the bounded-real LMI of ``(A, B, C, D)`` at ``X`` and γ, relative to γ.
 
     The BRL is evaluated in the coordinates where the Lyapunov matrix is I (``X = L Lᵀ``, system
     ``(Lᵀ A L⁻ᵀ, Lᵀ B, C L⁻ᵀ, D)``), an exact congruence; there every direction is on the scale
     of γ, and a positive eigenvalue δ means γ is violated by about δ. A residual relative to the
     largest entry of the raw matrix (1e4 times γ with fast actuator poles, slow weight poles)
-    hid violations of a few percent. ``inf`` when ``X`` is not positive definite.
+    hid violations of a few percent. ``inf`` when ``X`` is not positive definite. ``dX`` adds
+    the derivative term ``Ẋ`` of a parameter-dependent X to the (1, 1) block.
     """
     try:
         L = np.linalg.cholesky((X + X.T) / 2)
@@ -154,7 +155,9 @@ def brl_residual(A, B, C, D, X: np.ndarray, gamma: float) -> float:
         return np.inf
     A = L.T @ sla.solve_triangular(L, A.T, lower=True).T
     B, C = L.T @ B, sla.solve_triangular(L, C.T, lower=True).T
-    M = np.block([[A + A.T, B, C.T],
+    dXt = 0.0 if dX is None else sla.solve_triangular(
+        L, sla.solve_triangular(L, (dX + dX.T) / 2, lower=True).T, lower=True)
+    M = np.block([[A + A.T + dXt, B, C.T],
                   [B.T, -gamma * np.eye(B.shape[1]), D.T],
                   [C, D, -gamma * np.eye(C.shape[0])]])
     return float(np.linalg.eigvalsh((M + M.T) / 2)[-1]) / gamma

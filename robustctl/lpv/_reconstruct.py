@@ -108,12 +108,26 @@ def _residual(Psi, Gam, Lam, G) -> float:
     return float(np.linalg.eigvalsh(M)[-1]) / max(1.0, float(np.abs(M).max()))
 
 
-def _transformed(v: Partition, R, S, g: float) -> np.ndarray | None:
-    """Least-norm Ω̂ over the ρ grid whose basic LMI holds in floating point, or None."""
-    Psi, Gam, Lam = _balanced(*_basic(v, R, S, g), R, S)
+def _transformed(v: Partition, R, S, g: float, rate=None, rho_hint=None):
+    """Least-norm Ω̂ over the ρ grid whose basic LMI holds in floating point, or None.
+
+    ``rate = (Ṙ, Ṡ)`` adds the Lyapunov derivative terms ``diag(−Ṙ, Ṡ)`` of a rate-bounded
+    design (:mod:`.rate_bounded`); ``rho_hint`` (relative ρ) is tried first and, if it works,
+    used alone (one factorisation instead of the scan: for simulation loops).
+    Returns ``(Ω̂, relative ρ)`` or ``(None, None)``.
+    """
+    Psi, Gam, Lam = _basic(v, R, S, g)
+    if rate is not None:
+        n = R.shape[0]
+        Psi = Psi.copy()
+        Psi[:n, :n] -= rate[0]
+        Psi[n:2 * n, n:2 * n] += rate[1]
+    Psi, Gam, Lam = _balanced(Psi, Gam, Lam, R, S)
     scale = float(np.abs(Psi).max()) / float(np.linalg.norm(Gam, 2)) ** 2
-    best, best_norm = None, np.inf
-    for rho in scale * _RHO:
+    best, best_norm, best_rho = None, np.inf, None
+    grid = _RHO if rho_hint is None else np.concatenate([[rho_hint], _RHO])
+    for k, rel in enumerate(grid):
+        rho = scale * rel
         H = rho * (Gam @ Gam.T) - Psi
         try:
             L = np.linalg.cholesky((H + H.T) / 2)
@@ -127,10 +141,12 @@ def _transformed(v: Partition, R, S, g: float) -> np.ndarray | None:
             continue
         norm = float(np.linalg.norm(G, 2))
         if norm < best_norm:
-            best, best_norm = G, norm
+            best, best_norm, best_rho = G, norm, float(rel)
+        if k == 0 and rho_hint is not None:
+            break
     if best is not None:
         best[np.abs(best) < _ROUNDING * np.abs(best).max()] = 0.0
-    return best
+    return best, best_rho
 
 
 def _factors(R: np.ndarray, S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -160,7 +176,7 @@ def explicit_controllers(verts: list[Partition], R: np.ndarray, S: np.ndarray,
     (the caller then falls back to an SDP); the Ω_i returned are still to be certified.
     """
     R, S = (R + R.T) / 2, (S + S.T) / 2
-    hats = [_transformed(v, R, S, gamma) for v in verts]
+    hats = [_transformed(v, R, S, gamma)[0] for v in verts]
     if any(h is None for h in hats):
         return None
     M, N = _factors(R, S)

@@ -18,10 +18,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import DimensionError, InfeasibleError, SolverError
+from ..errors import DimensionError, InfeasibleError, InvalidOptionError, SolverError
 from ..stability import pole_stability
 from ._lmi import brl_residual, check_polytope, common_scaling, cvx, solve, sym
+from ._pdl import check_rate_bounds, lyapunov_form
 from .polytope import PolytopicSystem
+from .rate_analysis import rate_bounded_hinf
 
 __all__ = ["quadratic_hinf"]
 
@@ -97,8 +99,19 @@ def _scaled(psys: PolytopicSystem) -> tuple[list[tuple[np.ndarray, ...]], np.nda
     return out, T * t[None, :]
 
 
-def quadratic_hinf(psys: PolytopicSystem, *, solver: str = "CLARABEL") -> tuple[float, np.ndarray]:
+def quadratic_hinf(
+    psys: PolytopicSystem,
+    *,
+    solver: str = "CLARABEL",
+    lyapunov: str = "quadratic",
+    rate_bounds=None,
+    grid=None,
+    basis=None,
+) -> tuple[float, np.ndarray]:
     """Quadratic H∞ performance γ of a polytopic system and its Lyapunov matrix X (Eq. 102).
+
+    With ``lyapunov="affine"`` or ``"basis"`` the Lyapunov matrix depends on p and the bound
+    holds for trajectories with ``|ṗ_i| ≤ rate_bounds[i]`` (:mod:`.rate_analysis`).
 
     Parameters
     ----------
@@ -106,14 +119,26 @@ def quadratic_hinf(psys: PolytopicSystem, *, solver: str = "CLARABEL") -> tuple[
         The polytope; every vertex must be stable.
     solver : str
         cvxpy conic solver with SDP support (``"CLARABEL"``, ``"SCS"``).
+    lyapunov : {"quadratic", "affine", "basis"}
+        One X for every rate (default); ``X(p) = X_0 + Σ θ_i X_i`` affine in the box-normalised
+        parameter ``θ = (p − centre)/halfwidth``; or ``X(p) = Σ basis[k](p) X_k``.
+    rate_bounds : array_like, optional
+        ``ν``, one bound ``|ṗ_i| ≤ ν_i`` per parameter (required unless quadratic).
+    grid : int or array_like, optional
+        Points per axis (default 3) or ``(m, k)`` points of the box where the parameter-dependent
+        LMIs are imposed; they are then checked on a 7-per-axis grid.
+    basis : sequence of callable, optional
+        ``f_k(p) -> float`` for ``lyapunov="basis"`` (gradients by central differences).
 
     Returns
     -------
     gamma : float
-        The smallest γ for which one ``X ≥ 0`` satisfies the vertex LMIs; an upper bound on the
-        L2 gain along every parameter trajectory and ``≥`` every frozen H∞ norm.
+        The smallest γ for which the Lyapunov LMIs hold: an upper bound on the L2 gain along
+        every parameter trajectory (with the rate bounds, if given) and ``≥`` every frozen
+        H∞ norm.
     X : ndarray
-        The common Lyapunov matrix in the vertices' state coordinates.
+        The common Lyapunov matrix in the vertices' state coordinates; for a parameter-dependent
+        form the ``(K, n, n)`` coefficients ``X_k``.
 
     Raises
     ------
@@ -144,7 +169,16 @@ def quadratic_hinf(psys: PolytopicSystem, *, solver: str = "CLARABEL") -> tuple[
             f"psys has {psys.ninputs} inputs and {psys.noutputs} outputs; the L2 gain needs both"
         )
     _check_vertices_stable(psys)
+    form = lyapunov_form(psys, lyapunov, basis)
+    nu = check_rate_bounds(rate_bounds, psys.nparams, lyapunov)
     mats, S = _scaled(psys)
+    if lyapunov != "quadratic":
+        gamma, Xk = rate_bounded_hinf(cp, name, psys, mats, form, nu, grid)
+        Si = np.linalg.inv(S)
+        return gamma, np.stack([Si.T @ X @ Si for X in Xk])
+    if grid is not None:
+        raise InvalidOptionError("grid= is used only by lyapunov='affine' or 'basis'; a "
+                                 "quadratic bound imposes its LMIs at the vertices")
     n, m, p = psys.nstates, psys.ninputs, psys.noutputs
     if n == 0:
         return max(float(np.linalg.norm(D, 2)) for *_, D in mats), np.zeros((0, 0))

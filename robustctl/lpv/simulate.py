@@ -19,6 +19,7 @@ from scipy.integrate import solve_ivp
 from ..errors import DimensionError, SolverError
 from ..stability import pole_stability
 from .polytope import PolytopicSystem
+from .rate_result import RateBoundedResult
 from .result import LPVResult
 
 __all__ = ["TrackingMetrics", "frozen_step_responses", "simulate_lpv", "tracking_metrics"]
@@ -38,8 +39,9 @@ def _loop(psys: PolytopicSystem, result: LPVResult, control_inputs, measured_out
         raise DimensionError(
             f"psys must be a PolytopicSystem (the plant), got {type(psys).__name__}"
         )
-    if not isinstance(result, LPVResult):
-        raise DimensionError(f"result must be an LPVResult, got {type(result).__name__}")
+    if not isinstance(result, LPVResult | RateBoundedResult):
+        raise DimensionError(f"result must be an LPVResult or a RateBoundedResult, got "
+                             f"{type(result).__name__}")
     nu, ny = result.ncon, result.nmeas
     u = np.arange(nu) if control_inputs is None else np.asarray(control_inputs, dtype=int)
     y = np.arange(ny) if measured_outputs is None else np.asarray(measured_outputs, dtype=int)
@@ -55,7 +57,19 @@ def _loop(psys: PolytopicSystem, result: LPVResult, control_inputs, measured_out
     return _Loop(u, d, y)
 
 
-def _closed_loop(psys: PolytopicSystem, result: LPVResult, loop: _Loop, p):
+def _controller(result, p, pdot):
+    if isinstance(result, RateBoundedResult):
+        return result.controller_matrices(p, pdot)
+    return result.controller_matrices(p)
+
+
+def _rate(p_of_t: Callable[[float], np.ndarray], tt: float, h: float) -> np.ndarray:
+    """``ṗ(t)`` by a central difference (the rate the scheduled controller's Ẋ-terms need)."""
+    return (np.asarray(p_of_t(tt + h), dtype=float) - np.asarray(p_of_t(tt - h), dtype=float)) \
+        / (2 * h)
+
+
+def _closed_loop(psys: PolytopicSystem, result, loop: _Loop, p, pdot=None):
     """``(A_cl, B_cl, C_cl, D_cl)`` of the frozen loop: inputs (r, d), outputs (y, u, e)."""
     G = psys.at(p)
     A, B, C, D = (np.asarray(x, dtype=float) for x in (G.A, G.B, G.C, G.D))
@@ -66,7 +80,7 @@ def _closed_loop(psys: PolytopicSystem, result: LPVResult, loop: _Loop, p):
         D[np.ix_(loop.y, loop.u)],
         D[np.ix_(loop.y, loop.d)],
     )
-    Ak, Bk, Ck, Dk = result.controller_matrices(p)
+    Ak, Bk, Ck, Dk = _controller(result, p, pdot)
     n, nk, ny = A.shape[0], Ak.shape[0], C.shape[0]
     try:
         M = np.linalg.inv(np.eye(Dk.shape[0]) + Dk @ Du)
@@ -115,8 +129,10 @@ def simulate_lpv(
     ----------
     psys : PolytopicSystem
         The plant (not the generalized plant), scheduled on the same parameters as ``result``.
-    result : LPVResult
-        The synthesis result; ``K(p(t))`` is ``result.controller_matrices(p(t))``.
+    result : LPVResult or RateBoundedResult
+        The synthesis result; ``K(p(t))`` is ``result.controller_matrices(p(t))``, and for a
+        rate-bounded design ``K(p(t), ṗ(t))`` with ṗ by central differences of ``p_of_t``
+        (step 1e-6 of the time span).
     p_of_t, r_of_t : callable
         Parameter trajectory ``t -> (k,)`` (inside the polytope) and reference ``t -> (nmeas,)``.
     t : array_like
@@ -132,7 +148,7 @@ def simulate_lpv(
     Returns
     -------
     dict
-        ``t`` (N,), ``p`` (N, k), ``r``, ``y``, ``e`` (N, nmeas), ``u`` (N, ncon), ``d``,
+        ``t`` (N,), ``p``, ``pdot`` (N, k), ``r``, ``y``, ``e`` (N, nmeas), ``u`` (N, ncon), ``d``,
         ``x`` (N, plant states), ``xk`` (N, controller states).
 
     Examples
@@ -157,35 +173,43 @@ def simulate_lpv(
     nd = loop.d.size
     dfun = (lambda _t: np.zeros(nd)) if d_of_t is None else d_of_t
 
+    h = 1e-6 * max(1.0, float(t[-1] - t[0]))
+
+    def pdot(tt):
+        return _rate(p_of_t, tt, h) if isinstance(result, RateBoundedResult) else None
+
     def rhs(tt, z):
-        Acl, Bcl, _, _ = _closed_loop(psys, result, loop, p_of_t(tt))
+        Acl, Bcl, _, _ = _closed_loop(psys, result, loop, p_of_t(tt), pdot(tt))
         v = np.concatenate([np.atleast_1d(r_of_t(tt)), np.atleast_1d(dfun(tt))]).astype(float)
         return Acl @ z + Bcl @ v
 
     def jac(tt, z):
-        return _closed_loop(psys, result, loop, p_of_t(tt))[0]
+        return _closed_loop(psys, result, loop, p_of_t(tt), pdot(tt))[0]
 
-    nz = psys.nstates + result.controller_matrices(p_of_t(t[0]))[0].shape[0]
+    nz = psys.nstates + _controller(result, p_of_t(t[0]), pdot(t[0]))[0].shape[0]
     sol = solve_ivp(
         rhs, (t[0], t[-1]), np.zeros(nz), method=method, t_eval=t, jac=jac, rtol=rtol, atol=atol
     )
     if not sol.success:
         raise SolverError(f"solve_ivp ({method}) failed: {sol.message}")
-    return _outputs(psys, result, loop, t, sol.y.T, p_of_t, r_of_t, dfun)
+    return _outputs(psys, result, loop, t, sol.y.T, p_of_t, r_of_t, dfun, h)
 
 
-def _outputs(psys, result, loop, t, Z, p_of_t, r_of_t, dfun) -> dict[str, np.ndarray]:
+def _outputs(psys, result, loop, t, Z, p_of_t, r_of_t, dfun, h) -> dict[str, np.ndarray]:
     ny, nu, n = loop.y.size, loop.u.size, psys.nstates
     P = _signal(p_of_t, t, psys.nparams, "p_of_t")
     R = _signal(r_of_t, t, ny, "r_of_t")
     Dd = _signal(dfun, t, loop.d.size, "d_of_t") if loop.d.size else np.zeros((t.size, 0))
     out = np.empty((t.size, 2 * ny + nu))
+    Pd = np.array([_rate(p_of_t, tt, h) for tt in t])
+    rated = isinstance(result, RateBoundedResult)
     for j in range(t.size):
-        _, _, Ccl, Dcl = _closed_loop(psys, result, loop, P[j])
+        _, _, Ccl, Dcl = _closed_loop(psys, result, loop, P[j], Pd[j] if rated else None)
         out[j] = Ccl @ Z[j] + Dcl @ np.concatenate([R[j], Dd[j]])
     return {
         "t": t,
         "p": P,
+        "pdot": Pd,
         "r": R,
         "d": Dd,
         "y": out[:, :ny],

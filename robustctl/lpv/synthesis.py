@@ -47,17 +47,23 @@ import time
 import numpy as np
 import scipy.linalg as sla
 
-from ..errors import DimensionError, InfeasibleError, SolverError
+from ..errors import DimensionError, InfeasibleError, InvalidOptionError, SolverError
 from ..plant import Partition
 from ._lmi import brl_residual, check_polytope, common_scaling, cvx, solve, sym
+from ._pdl import check_rate_bounds, lyapunov_form
 from ._plant import add_prefilter, closed_loop, partition, require_constant
 from ._reconstruct import explicit_controllers
+from .rate_bounded import rate_bounded_hinfsyn
+from .rate_result import RateBoundedResult
 from .result import LPVResult
 
 __all__ = ["lpv_gamma_opt", "lpv_hinfsyn"]
 
 # R, S may grow to this multiple of their smallest achievable bound in the conditioning step.
 _BOUND_SLACK = 2.0
+# Default back-off of the rate-bounded designs (their controllers use M = I, which needs more
+# room from the γ-optimal (R, S) than the balanced factors of the quadratic design).
+_RATE_BACKOFF = 1e-2
 # Largest back-off the automatic escalation tries before giving up.
 _MAX_BACKOFF = 0.2
 # Residual (largest BRL eigenvalue where Xcl = I, relative to γ) allowed in the a-posteriori check.
@@ -618,8 +624,12 @@ def lpv_hinfsyn(
     backoff: float = 5e-4,
     gamma: float | None = None,
     prefilter=None,
+    lyapunov: str = "quadratic",
+    rate_bounds=None,
+    grid=None,
+    basis=None,
     verbose: bool = False,
-) -> LPVResult:
+) -> LPVResult | RateBoundedResult:
     """Polytopic gain-scheduled H∞ synthesis (Apkarian & Gahinet 1995).
 
     Parameters
@@ -642,14 +652,29 @@ def lpv_hinfsyn(
         Design at this γ instead of minimising it (conditioning step at ``gamma``).
     prefilter : control.StateSpace or TransferFunction, optional
         ``ncon × ncon`` filter W_f placed in front of the control inputs (``u_plant = W_f u``),
-        the remedy for a parameter-dependent B2 / D12 when W_f is strictly proper.
+        the remedy for a parameter-dependent B2 / D12 when W_f is strictly proper (quadratic
+        form only; append it with :func:`add_prefilter` for the others).
+    lyapunov : {"quadratic", "affine", "basis"}
+        ``"quadratic"``: one (R, S) for every rate (the Apkarian–Gahinet design above).
+        ``"affine"``: ``R(p) = R_0 + Σ θ_i R_i`` (likewise S) in the box-normalised parameter
+        θ, ``"basis"``: ``R(p) = Σ basis[k](p) R_k``; both need ``rate_bounds`` and a box, and
+        return a :class:`RateBoundedResult` whose controller ``K(p, ṗ)`` is rebuilt per point
+        (:mod:`robustctl.lpv.rate_bounded`: vertex-plus-grid conditions and why).
+    rate_bounds : array_like, optional
+        ``ν``: ``|ṗ_i| ≤ ν_i`` (finite, ≥ 0, one per parameter).
+    grid : int or array_like, optional
+        Points per axis (default 3, box corners included) or ``(m, k)`` points in the box where
+        the parameter-dependent LMIs are imposed; checked afterwards on a 7-per-axis grid.
+    basis : sequence of callable, optional
+        ``f_k(p) -> float`` for ``lyapunov="basis"`` (Wu 1995; gradients by central differences).
     verbose : bool
         One progress line per stage on stderr.
 
     Returns
     -------
-    LPVResult
-        ``gamma`` (guaranteed), ``gamma_opt`` (γ*), vertex controllers, ``controller_at(p)``.
+    LPVResult or RateBoundedResult
+        ``gamma`` (guaranteed), ``gamma_opt`` (γ*), ``controller_at(p)`` (and ``(p, ṗ)`` for a
+        rate-bounded design). With ``lyapunov != "quadratic"`` the default ``backoff`` is 1e-2.
 
     Raises
     ------
@@ -675,6 +700,19 @@ def lpv_hinfsyn(
     (0.707, True)
     """
     psys = check_polytope(psys_generalized, "psys_generalized")
+    if lyapunov != "quadratic":
+        if gamma is not None:
+            raise InvalidOptionError(f"gamma= is not supported with lyapunov={lyapunov!r}; "
+                                     "leave it None (gamma is minimised)")
+        return rate_bounded_hinfsyn(
+            psys, nmeas, ncon, lyapunov=lyapunov, rate_bounds=rate_bounds, grid=grid,
+            basis=basis, solver=solver, backoff=_RATE_BACKOFF if backoff == 5e-4 else backoff,
+            prefilter=prefilter, verbose=verbose)
+    lyapunov_form(psys, lyapunov, basis)
+    check_rate_bounds(rate_bounds, psys.nparams, lyapunov)
+    if grid is not None:
+        raise InvalidOptionError("grid= is used only by lyapunov='affine' or 'basis'; a "
+                                 "quadratic design imposes its LMIs at the vertices")
     _check_options(backoff, gamma)
     cp, name = cvx(solver)
     t0 = time.perf_counter()

@@ -1,0 +1,191 @@
+"""The result of a rate-bounded (parameter-dependent Lyapunov) synthesis: K(p, ṗ) per point."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import control as ct
+import numpy as np
+
+from ..plant import Partition
+from ._pdl import LyapunovForm
+from ._plant import closed_loop, partition
+from ._reconstruct import _transformed
+from .polytope import PolytopicSystem
+from .result import _undo_d22
+
+__all__ = ["RateBoundedResult", "controller_data", "lyapunov_pair", "rate_residual"]
+
+
+def lyapunov_pair(form: LyapunovForm, Rk, Sk, p, pdot):
+    """``R(p), S(p), Ṙ, Ṡ`` from the coefficients (in the design's scaled coordinates)."""
+    f = form.values(p)
+    q = form.rates(p, np.asarray(pdot, dtype=float))[0]
+    R = np.tensordot(f, np.asarray(Rk), axes=1)
+    S = np.tensordot(f, np.asarray(Sk), axes=1)
+    dR = np.tensordot(q, np.asarray(Rk), axes=1)
+    dS = np.tensordot(q, np.asarray(Sk), axes=1)
+    return (R + R.T) / 2, (S + S.T) / 2, (dR + dR.T) / 2, (dS + dS.T) / 2
+
+
+def controller_data(v: Partition, R, S, dR, dS, gamma: float, rho_hint=None):
+    """Controller ``[[Ak, Bk], [Ck, Dk]]`` at one (p, ṗ) (module :mod:`.rate_bounded`), or None.
+
+    With ``M = I`` and ``N = I − S R``: ``Â = Â' + S Ṙ`` where ``Â'`` solves the basic LMI with
+    the derivative terms, then the change of variables of Gahinet & Apkarian (1994).
+    """
+    out = _transformed(v, R, S, gamma, (dR, dS), rho_hint)
+    if out[0] is None:
+        return None
+    Oh, rho = out
+    n = v.A.shape[0]
+    Ah, Bh, Ch, Dk = Oh[:n, :n] + S @ dR, Oh[:n, n:], Oh[n:, :n], Oh[n:, n:]
+    N = np.eye(n) - S @ R
+    Ck = Ch - Dk @ v.C2 @ R
+    Bk = np.linalg.solve(N, Bh - S @ v.B2 @ Dk)
+    Ak = np.linalg.solve(N, Ah - N @ Bk @ v.C2 @ R - S @ v.B2 @ Ck
+                         - S @ (v.A + v.B2 @ Dk @ v.C2) @ R)
+    Om = np.block([[Ak, Bk], [Ck, Dk]])
+    return Om if np.all(np.isfinite(Om)) else None, rho
+
+
+def closed_lyapunov(R, S, dR, dS):
+    """``Xcl = [[S, I − SR], [I − RS, RSR − R]]`` and its time derivative."""
+    n = R.shape[0]
+    I = np.eye(n)
+    X = np.block([[S, I - S @ R], [I - R @ S, R @ S @ R - R]])
+    dX = np.block([[dS, -dS @ R - S @ dR],
+                   [-dR @ S - R @ dS, dR @ S @ R + R @ dS @ R + R @ S @ dR - dR]])
+    return (X + X.T) / 2, (dX + dX.T) / 2
+
+
+def rate_residual(v: Partition, data, R, S, dR, dS, gamma: float) -> float:
+    """Largest eigenvalue, relative to γ, of the closed-loop BRL with ``Ẋcl`` where Xcl = I.
+
+    ``data`` is the output of :func:`controller_data`; ``inf`` when Xcl is not positive
+    definite.
+    """
+    Om = data[0]
+    A, B, C, D = closed_loop(v, Om, v.A.shape[0])
+    X, dX = closed_lyapunov(R, S, dR, dS)
+    try:
+        L = np.linalg.cholesky(X)
+    except np.linalg.LinAlgError:
+        return np.inf
+    Li = np.linalg.inv(L)
+    At, Bt, Ct = L.T @ A @ Li.T, L.T @ B, C @ Li.T
+    dXt = Li @ dX @ Li.T
+    M = np.block([[At + At.T + dXt, Bt, Ct.T],
+                  [Bt.T, -gamma * np.eye(B.shape[1]), D.T],
+                  [Ct, D, -gamma * np.eye(C.shape[0])]])
+    return float(np.linalg.eigvalsh((M + M.T) / 2)[-1]) / gamma
+
+
+@dataclass(frozen=True)
+class RateBoundedResult:
+    """A scheduled H∞ controller ``K(p, ṗ)`` certified by ``Xcl(p)`` for ``|ṗ_i| ≤ ν_i``.
+
+    Attributes
+    ----------
+    gamma : float
+        L2-gain bound certified (a-posteriori, on ``check_points`` × the rate corners) for every
+        trajectory in the box with ``|ṗ_i| ≤ rate_bounds[i]``.
+    gamma_opt : float
+        γ* of the (R, S) LMIs on ``grid``.
+    lyapunov : str
+        ``"quadratic"``, ``"affine"`` or ``"basis"``.
+    form : LyapunovForm
+        The basis functions ``f_k`` of ``R(p) = Σ f_k(p) R_k`` (likewise S).
+    rate_bounds : ndarray
+        ν (one per parameter).
+    grid, check_points : ndarray
+        Points of p where the LMIs were imposed, and where the controllers were checked.
+    R_coeffs, S_coeffs : ndarray
+        ``(K, n, n)`` coefficients in the scaled state coordinates ``x = diag(scaling) x_s``.
+    scaling : ndarray
+        The diagonal state scaling of the design.
+    backoff : float
+        ε: (R, S) at ``(1 + ε/2)γ*``, controllers at ``(1 + ε)γ*``.
+    conditioning : str
+        What the back-off step did.
+    plant : PolytopicSystem
+        The generalized plant.
+    nmeas, ncon : int
+        Measurements and controls (last outputs / inputs of ``plant``).
+    D22 : ndarray
+        The plant's D22 (a loop shift handles a nonzero one).
+    solver : str
+        cvxpy solver used.
+    seconds : float
+        Wall time of the synthesis.
+    """
+
+    gamma: float
+    gamma_opt: float
+    lyapunov: str
+    form: LyapunovForm
+    rate_bounds: np.ndarray
+    grid: np.ndarray
+    check_points: np.ndarray
+    R_coeffs: np.ndarray
+    S_coeffs: np.ndarray
+    scaling: np.ndarray
+    backoff: float
+    conditioning: str
+    plant: PolytopicSystem
+    nmeas: int
+    ncon: int
+    D22: np.ndarray
+    solver: str
+    seconds: float
+    _rho: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def order(self) -> int:
+        """States of the scheduled controller (those of the generalized plant)."""
+        return self.plant.nstates
+
+    def _part(self, p) -> Partition:
+        verts = partition(self.plant, self.nmeas, self.ncon)
+        return Partition.combine(verts, self.plant.coordinates(p))
+
+    def lyapunov_at(self, p) -> tuple[np.ndarray, np.ndarray]:
+        """``(R(p), S(p))`` in the plant's state coordinates."""
+        t = self.scaling
+        R, S, _, _ = lyapunov_pair(self.form, self.R_coeffs, self.S_coeffs, p,
+                                   np.zeros((1, self.plant.nparams)))
+        return (R * t[:, None]) * t[None, :], (S / t[:, None]) / t[None, :]
+
+    def _core(self, p, pdot) -> np.ndarray:
+        p = np.asarray(p, dtype=float).reshape(-1)
+        pdot = np.zeros(p.size) if pdot is None else np.asarray(pdot, dtype=float).reshape(-1)
+        v = self._part(p).scaled(self.scaling)
+        pair = lyapunov_pair(self.form, self.R_coeffs, self.S_coeffs, p, pdot[None, :])
+        out = controller_data(v, *pair, (1 + self.backoff) * self.gamma_opt,
+                              self._rho.get("hint"))
+        if out is None or out[0] is None:
+            from ..errors import SolverError
+
+            raise SolverError(
+                f"no controller could be rebuilt at p = {p.tolist()}, pdot = {pdot.tolist()} "
+                "(outside the design's parameter or rate box?)"
+            )
+        self._rho["hint"] = out[1]
+        return out[0]
+
+    def controller_matrices(self, p, pdot=None):
+        """``(Ak, Bk, Ck, Dk)`` of ``K(p, ṗ)`` (ṗ = 0 when not given: a frozen point)."""
+        nk = self.plant.nstates
+        return _undo_d22(self._core(p, pdot), self.D22, nk)
+
+    def controller_at(self, p, pdot=None) -> ct.StateSpace:
+        """The controller ``u = K(p, ṗ) y`` as a state-space system."""
+        return ct.ss(*self.controller_matrices(p, pdot))
+
+    def closed_loop_at(self, p, pdot=None) -> ct.StateSpace:
+        """``F_l(P(p), K(p, ṗ))``: the frozen map w -> z (at ṗ = 0 unless given)."""
+        v = self._part(p)
+        Om = self._core(p, pdot)
+        t = self.scaling
+        # the controller was built on the scaled plant; its input-output map is coordinate free
+        return ct.ss(*closed_loop(v.scaled(t), Om, t.size))
