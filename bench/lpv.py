@@ -1,6 +1,6 @@
 """SCARA joint-1 polytopic LPV synthesis (4 vertices): Clarabel vs SCS through cvxpy.
 
-Run: python bench/lpv.py
+Run: python bench/lpv.py  (``--full-box``: only the SCARA full-box forms)
 
 Same problem, same code path (:func:`robustctl.lpv.lpv_hinfsyn`), two conic solvers: prints each
 solver's wall time for the whole synthesis (γ-optimal SDP, two back-off SDPs, four vertex-
@@ -16,6 +16,9 @@ rad/s, SISO and 2x2, states scaled by 1e±4. For each, γ* of :func:`lpv_hinfsyn
 ``hinfsyn`` (Riccati bisection, rtol 1e-6) on the unscaled and on the scaled realization, the
 success rate, and the same run of the code at commit ``OLD`` (``git archive`` into a temporary
 directory, one subprocess), so the old and new behaviour are measured side by side.
+
+The SCARA full box with rate bounds (:func:`full_box_forms`): quadratic γ* against the affine
+and the gridded-basis parameter-dependent Lyapunov designs, with their times.
 """
 
 from __future__ import annotations
@@ -187,9 +190,44 @@ def family() -> None:
               f"{rate['old'] if old is not None else 'not measured'}")
 
 
+#: Wu's basis functions for the full-box "basis" design: multi-affine in (p1, p2)
+FULL_BOX_BASIS = (lambda p: 1.0, lambda p: p[0], lambda p: p[1], lambda p: p[0] * p[1])
+
+
+def full_box_forms() -> None:
+    """SCARA full box: quadratic vs affine vs gridded-basis γ and time (issue 14 part 5).
+
+    The reference for every γ is the worst frozen H∞ optimum (hinfsyn) over a 5 x 5 grid of the
+    box, a lower bound for any scheduled controller; times are ratios to the quadratic γ* SDP.
+    """
+    from plants.bosch_scara import lpv_rate_bounds
+    from plants.bosch_scara.sections.lpv import _frozen_optima
+
+    _, full = lpv_box_plants(1.0)
+    nu = lpv_rate_bounds()
+    frozen = _frozen_optima()["worst"]
+    with threadpool_limits(1):
+        gq, tq, eq = _timed(lambda: lpv_gamma_opt(full, 1, 1))
+        print(f"full box, worst frozen optimum {frozen:.6g}; quadratic gamma* "
+              f"{eq or f'{gq:.6g}'} ({tq:.1f} s)")
+        runs = (("affine", {"lyapunov": "affine"}),
+                ("affine, grid 4", {"lyapunov": "affine", "grid": 4}),
+                ("basis (1, p1, p2, p1 p2)", {"lyapunov": "basis", "basis": FULL_BOX_BASIS}))
+        for label, kw in runs:
+            res, sec, err = _timed(lambda kw=kw: lpv_hinfsyn(full, 1, 1, rate_bounds=nu, **kw))
+            cell = err or (f"gamma* {res.gamma_opt:.6g}, gamma {res.gamma:.6g} "
+                           f"({res.gamma / frozen:.3f} x frozen)")
+            print(f"  {label:26s} {sec:7.1f} s ({sec / tq:5.1f} x quadratic): {cell}; under "
+                  f"30 s: {sec < 30}")
+
+
 def main() -> int:
+    if "--full-box" in sys.argv[1:]:
+        full_box_forms()
+        return 0
     family()
     benign()
+    full_box_forms()
     _, gen = lpv_box_plants(SCALE)
     _, full = lpv_box_plants(1.0)
     rows = {}

@@ -107,3 +107,28 @@ def test_prefilter_leaves_the_centre_gamma_unchanged():
     P = lpv_generalized_plant(lpv_joint(centre))
     direct = hinf_norm(lft_lower(P, hinfsyn(P, 1, 1).K)).value
     assert _prefilter_gamma(centre) == pytest.approx(direct, rel=1e-6)
+
+
+def test_rate_bound_closed_form():
+    # planar two-link inertia: M11(θ2) = a + b cos θ2, so d(1/M11)/dθ2 = b sin θ2 / M11² grows
+    # on [0, π/2] (its derivative ∝ cos θ2 (a + b cos θ2) + 2 b sin² θ2 > 0): the maximum is
+    # b / a² at θ2 = π/2, with a = M11(π/2) and b = M11(0) − M11(π/2)
+    from plants.bosch_scara import link_inertia, lpv_rate_bounds, parameters
+
+    a, b = link_inertia(1, np.pi / 2), link_inertia(1, 0.0) - link_inertia(1, np.pi / 2)
+    assert link_inertia(1, 1.0) == pytest.approx(a + b * np.cos(1.0), rel=1e-12)
+    nu = lpv_rate_bounds(speed=3.0)
+    assert nu[0] == pytest.approx(3.0 * b / a**2, rel=1e-6)
+    assert nu[1] == pytest.approx(parameters(1)["FvL"].range[1] * nu[0], rel=1e-12)
+
+
+def test_theta2_motion_stays_in_the_box_within_the_rate():
+    from plants.bosch_scara import lpv_box, lpv_rate_bounds, lpv_theta2_trajectory
+
+    t = np.linspace(0.0, 1.6, 161)
+    p = lpv_theta2_trajectory(t, speed=2.0)
+    lo, hi = lpv_box(1)
+    assert np.all(p >= lo - 1e-12) and np.all(p <= hi + 1e-12)
+    rate = np.max(np.abs(np.gradient(p, t, axis=0)), axis=0)
+    assert np.all(rate <= lpv_rate_bounds(speed=2.0) * (1 + 1e-3))
+    assert rate[0] >= 0.5 * lpv_rate_bounds(speed=2.0)[0]

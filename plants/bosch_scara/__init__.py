@@ -14,6 +14,8 @@ from .model import (
     lpv_joint_model,
     lpv_parameter_trajectory,
     lpv_prefilter,
+    lpv_rate_bounds,
+    lpv_theta2_trajectory,
     uncertain_elements,
     uncertain_joint_model,
 )
@@ -28,6 +30,8 @@ __all__ = [
     "lpv_joint_model",
     "lpv_parameter_trajectory",
     "lpv_prefilter",
+    "lpv_rate_bounds",
+    "lpv_theta2_trajectory",
     "parameters",
     "uncertain_elements",
     "uncertain_joint_model",

@@ -37,6 +37,8 @@ __all__ = [
     "lpv_joint_model",
     "lpv_parameter_trajectory",
     "lpv_prefilter",
+    "lpv_rate_bounds",
+    "lpv_theta2_trajectory",
     "uncertain_elements",
     "uncertain_joint_model",
 ]
@@ -263,3 +265,57 @@ def lpv_parameter_trajectory(t, joint: int = 1) -> np.ndarray:
     centre, half = (lo + hi) / 2, (hi - lo) / 2
     spiral = np.exp(-4 * t)[:, None] * np.column_stack([np.cos(100 * t), np.sin(100 * t)])
     return centre + half * spiral
+
+
+#: Joint-2 speed limit [rad/s] used for the rate bound of 1/J_L: an assumption (360 °/s; the
+#: thesis gives no speed limit), see docs/models/uncertainty_lpv.md.
+JOINT2_SPEED_LIMIT = 2 * math.pi
+
+
+def _theta2_range() -> np.ndarray:
+    """θ2 over which the joint-1 box is built: J_L = M11(θ2) from 10.9 (θ2 = 0) to 7.46 (π/2)."""
+    return np.linspace(0.0, math.pi / 2, 91)
+
+
+def lpv_rate_bounds(speed: float = JOINT2_SPEED_LIMIT) -> np.ndarray:
+    """``(ν1, ν2)`` with ``|ṗ1| ≤ ν1``, ``|ṗ2| ≤ ν2`` for joint 1 when ``|θ̇2| ≤ speed``.
+
+    ``ṗ1 = d(1/J_L)/dθ2 · θ̇2`` with ``J_L(θ2) = M11(0, θ2, 0)`` of the robot core
+    (:func:`~plants.bosch_scara.parameters.link_inertia`), differentiated by central differences
+    over θ2 ∈ [0, π/2]; ``p2 = F_vL/J_L`` with F_vL constant during a motion, so
+    ``|ṗ2| ≤ max F_vL · ν1``.
+
+    Examples
+    --------
+    >>> nu = lpv_rate_bounds()
+    >>> round(float(nu[0]), 3), round(float(nu[1]), 1)
+    (0.388, 52.4)
+    """
+    speed = _positive("speed", speed)
+    th = _theta2_range()
+    h = 1e-6
+    slope = [(1 / link_inertia(1, t + h) - 1 / link_inertia(1, t - h)) / (2 * h) for t in th]
+    nu1 = float(np.max(np.abs(slope))) * speed
+    return np.array([nu1, parameters(1)["FvL"].range[1] * nu1])
+
+
+def lpv_theta2_trajectory(t, *, speed: float = JOINT2_SPEED_LIMIT / 2) -> np.ndarray:
+    """(p1, p2) along ``θ2(t) = (π/4)(1 − cos(ω t))``, ``ω = 4·speed/π`` (peak ``|θ̇2|`` = speed).
+
+    Joint 2 swings between 0 and π/2 and back, so J_L = M11(θ2) sweeps its whole range, with
+    the nominal link friction F_vL (p2 = F_vL/J_L). Returns an array of shape ``(len(t), 2)``.
+
+    Examples
+    --------
+    >>> p = lpv_theta2_trajectory([0.0])
+    >>> round(float(1 / p[0, 0]), 6)  # θ2 = 0: the largest inertia
+    10.9
+    """
+    speed = _positive("speed", speed)
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    if t.ndim != 1 or not np.all(np.isfinite(t)):
+        raise RobotModelError(f"t must be a finite 1-D array of times in s; got shape {t.shape}")
+    w = 4 * speed / math.pi
+    th = (math.pi / 4) * (1 - np.cos(w * t))
+    inv = np.array([1 / link_inertia(1, x) for x in th])
+    return np.column_stack([inv, parameters(1)["FvL"].value * inv])

@@ -146,8 +146,9 @@ class RateBoundedResult:
         return self.plant.nstates
 
     def _part(self, p) -> Partition:
-        verts = partition(self.plant, self.nmeas, self.ncon)
-        return Partition.combine(verts, self.plant.coordinates(p))
+        if "verts" not in self._rho:  # split once: simulation loops call this per step
+            self._rho["verts"] = partition(self.plant, self.nmeas, self.ncon)
+        return Partition.combine(self._rho["verts"], self.plant.coordinates(p))
 
     def lyapunov_at(self, p) -> tuple[np.ndarray, np.ndarray]:
         """``(R(p), S(p))`` in the plant's state coordinates."""
@@ -159,6 +160,9 @@ class RateBoundedResult:
     def _core(self, p, pdot) -> np.ndarray:
         p = np.asarray(p, dtype=float).reshape(-1)
         pdot = np.zeros(p.size) if pdot is None else np.asarray(pdot, dtype=float).reshape(-1)
+        # beyond the rate box the basic LMI need not be solvable and no bound holds anyway:
+        # the Ẋ-terms use the rate saturated to the design's bounds
+        pdot = np.clip(pdot, -self.rate_bounds, self.rate_bounds)
         v = self._part(p).scaled(self.scaling)
         pair = lyapunov_pair(self.form, self.R_coeffs, self.S_coeffs, p, pdot[None, :])
         out = controller_data(v, *pair, (1 + self.backoff) * self.gamma_opt,
@@ -174,7 +178,11 @@ class RateBoundedResult:
         return out[0]
 
     def controller_matrices(self, p, pdot=None):
-        """``(Ak, Bk, Ck, Dk)`` of ``K(p, ṗ)`` (ṗ = 0 when not given: a frozen point)."""
+        """``(Ak, Bk, Ck, Dk)`` of ``K(p, ṗ)`` (ṗ = 0 when not given: a frozen point).
+
+        ṗ outside ``|ṗ_i| ≤ rate_bounds[i]`` is saturated to the bounds (the design says nothing
+        about faster variation).
+        """
         nk = self.plant.nstates
         return _undo_d22(self._core(p, pdot), self.D22, nk)
 

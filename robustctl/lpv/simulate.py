@@ -69,7 +69,26 @@ def _rate(p_of_t: Callable[[float], np.ndarray], tt: float, h: float) -> np.ndar
         / (2 * h)
 
 
-def _closed_loop(psys: PolytopicSystem, result, loop: _Loop, p, pdot=None):
+class _Schedule:
+    """``K(p(t), ṗ(t))`` of a rate-bounded design sampled at the output times, linear in between.
+
+    Rebuilding K(p, ṗ) takes milliseconds (a factorisation of the basic LMI), and an implicit
+    integrator asks for it thousands of times per second of a fast trajectory; sampling it on
+    the output grid is the first-order-hold implementation of the scheduler.
+    """
+
+    def __init__(self, result, p_of_t, t: np.ndarray, h: float):
+        mats = [result.controller_matrices(p_of_t(tt), _rate(p_of_t, tt, h)) for tt in t]
+        self.t = t
+        self.mats = [np.stack([m[k] for m in mats]) for k in range(4)]
+
+    def __call__(self, tt: float):
+        j = int(np.clip(np.searchsorted(self.t, tt) - 1, 0, self.t.size - 2))
+        w = float(np.clip((tt - self.t[j]) / (self.t[j + 1] - self.t[j]), 0.0, 1.0))
+        return tuple((1 - w) * M[j] + w * M[j + 1] for M in self.mats)
+
+
+def _closed_loop(psys: PolytopicSystem, result, loop: _Loop, p, pdot=None, K=None):
     """``(A_cl, B_cl, C_cl, D_cl)`` of the frozen loop: inputs (r, d), outputs (y, u, e)."""
     G = psys.at(p)
     A, B, C, D = (np.asarray(x, dtype=float) for x in (G.A, G.B, G.C, G.D))
@@ -80,7 +99,7 @@ def _closed_loop(psys: PolytopicSystem, result, loop: _Loop, p, pdot=None):
         D[np.ix_(loop.y, loop.u)],
         D[np.ix_(loop.y, loop.d)],
     )
-    Ak, Bk, Ck, Dk = _controller(result, p, pdot)
+    Ak, Bk, Ck, Dk = _controller(result, p, pdot) if K is None else K
     n, nk, ny = A.shape[0], Ak.shape[0], C.shape[0]
     try:
         M = np.linalg.inv(np.eye(Dk.shape[0]) + Dk @ Du)
@@ -132,7 +151,8 @@ def simulate_lpv(
     result : LPVResult or RateBoundedResult
         The synthesis result; ``K(p(t))`` is ``result.controller_matrices(p(t))``, and for a
         rate-bounded design ``K(p(t), ṗ(t))`` with ṗ by central differences of ``p_of_t``
-        (step 1e-6 of the time span).
+        (step 1e-6 of the time span), rebuilt at the times ``t`` and linear in between (a
+        first-order hold: choose ``t`` fine enough for the trajectory).
     p_of_t, r_of_t : callable
         Parameter trajectory ``t -> (k,)`` (inside the polytope) and reference ``t -> (nmeas,)``.
     t : array_like
@@ -174,37 +194,38 @@ def simulate_lpv(
     dfun = (lambda _t: np.zeros(nd)) if d_of_t is None else d_of_t
 
     h = 1e-6 * max(1.0, float(t[-1] - t[0]))
+    sched = _Schedule(result, p_of_t, t, h) if isinstance(result, RateBoundedResult) else None
 
-    def pdot(tt):
-        return _rate(p_of_t, tt, h) if isinstance(result, RateBoundedResult) else None
+    def gain(tt):
+        return None if sched is None else sched(tt)
 
     def rhs(tt, z):
-        Acl, Bcl, _, _ = _closed_loop(psys, result, loop, p_of_t(tt), pdot(tt))
+        Acl, Bcl, _, _ = _closed_loop(psys, result, loop, p_of_t(tt), K=gain(tt))
         v = np.concatenate([np.atleast_1d(r_of_t(tt)), np.atleast_1d(dfun(tt))]).astype(float)
         return Acl @ z + Bcl @ v
 
     def jac(tt, z):
-        return _closed_loop(psys, result, loop, p_of_t(tt), pdot(tt))[0]
+        return _closed_loop(psys, result, loop, p_of_t(tt), K=gain(tt))[0]
 
-    nz = psys.nstates + _controller(result, p_of_t(t[0]), pdot(t[0]))[0].shape[0]
+    nz = psys.nstates + _controller(result, p_of_t(t[0]), None)[0].shape[0]
     sol = solve_ivp(
         rhs, (t[0], t[-1]), np.zeros(nz), method=method, t_eval=t, jac=jac, rtol=rtol, atol=atol
     )
     if not sol.success:
         raise SolverError(f"solve_ivp ({method}) failed: {sol.message}")
-    return _outputs(psys, result, loop, t, sol.y.T, p_of_t, r_of_t, dfun, h)
+    return _outputs(psys, result, loop, t, sol.y.T, p_of_t, r_of_t, dfun, h, sched)
 
 
-def _outputs(psys, result, loop, t, Z, p_of_t, r_of_t, dfun, h) -> dict[str, np.ndarray]:
+def _outputs(psys, result, loop, t, Z, p_of_t, r_of_t, dfun, h, sched) -> dict[str, np.ndarray]:
     ny, nu, n = loop.y.size, loop.u.size, psys.nstates
     P = _signal(p_of_t, t, psys.nparams, "p_of_t")
     R = _signal(r_of_t, t, ny, "r_of_t")
     Dd = _signal(dfun, t, loop.d.size, "d_of_t") if loop.d.size else np.zeros((t.size, 0))
     out = np.empty((t.size, 2 * ny + nu))
     Pd = np.array([_rate(p_of_t, tt, h) for tt in t])
-    rated = isinstance(result, RateBoundedResult)
     for j in range(t.size):
-        _, _, Ccl, Dcl = _closed_loop(psys, result, loop, P[j], Pd[j] if rated else None)
+        K = None if sched is None else tuple(M[j] for M in sched.mats)
+        _, _, Ccl, Dcl = _closed_loop(psys, result, loop, P[j], K=K)
         out[j] = Ccl @ Z[j] + Dcl @ np.concatenate([R[j], Dd[j]])
     return {
         "t": t,

@@ -20,7 +20,12 @@ import control as ct
 import numpy as np
 from matplotlib.figure import Figure
 
-from plants.bosch_scara import lpv_joint_model, lpv_prefilter
+from plants.bosch_scara import (
+    lpv_joint_model,
+    lpv_prefilter,
+    lpv_rate_bounds,
+    lpv_theta2_trajectory,
+)
 from plants.bosch_scara.designs import (
     lpv_box_plants,
     lpv_generalized_plant,
@@ -283,9 +288,9 @@ def _attempt_prose(attempt: str) -> str:
     return attempt.split(" (")[0]
 
 
-def _seconds(t: float) -> str:
+def _seconds(t: float, span: float = T_END) -> str:
     """A settling time for the prose: "in 2.45 s", or "not reached within 15 s" (NaN)."""
-    return f"not reached within {T_END:g} s" if np.isnan(t) else f"in {t:.3g} s"
+    return f"not reached within {span:g} s" if np.isnan(t) else f"in {t:.3g} s"
 
 
 def _summary(nums) -> str:
@@ -349,8 +354,134 @@ def run(*, quick: bool = False, verbose: bool = True) -> SectionResult:
     sims = _simulations(plant, res, lti["K"], quick)
     full_attempt = _full_box_attempt(quick, verbose)
     nums = _numbers(checks, scan, lti, res, lchk, sims, full_attempt)
+    nums.update(_rate_numbers(_rate_bounded(quick, verbose)))
+    comps = _comparisons(nums)
+    if "rate_gamma" in nums:
+        comps.append(Comparison(
+            "LPV gamma, full box, affine Lyapunov with rate bounds", nums["rate_gamma"], None, "",
+            f"worst frozen optimum {nums['frozen_optimum_worst']:.4g} (lower bound); quadratic "
+            f"gamma* {nums['gamma_opt_full_box']:.3g}", "ours"))
     return SectionResult(
         title="Gain-scheduled (LPV) H∞ control of joint 1",
-        summary=_summary(nums), figures=_figures(plant, sims), numbers=nums,
-        comparisons=_comparisons(nums), captions=CAPTIONS,
+        summary=_summary(nums) + _rate_prose(nums), figures=_figures(plant, sims), numbers=nums,
+        comparisons=comps, captions=CAPTIONS,
+    )
+
+
+#: points per axis of the grid of frozen H∞ optima over the full box (the lower bound)
+FROZEN_GRID = 5
+#: time span of the θ2(t) motion [s]
+T_THETA2 = 6.0
+
+
+def _frozen_optima() -> dict:
+    """hinfsyn's γ at a grid over the full box: no scheduled controller can do better."""
+    full = lpv_joint_model(1)
+    lo, hi = full.lower, full.upper
+    pts = [(a, b) for a in np.linspace(lo[0], hi[0], FROZEN_GRID)
+           for b in np.linspace(lo[1], hi[1], FROZEN_GRID)]
+    gams = [float(hinfsyn(lpv_generalized_plant(lpv_joint(p)), 1, 1).gamma) for p in pts]
+    k = int(np.argmax(gams))
+    return {"worst": gams[k], "at": list(pts[k]), "points": len(pts)}
+
+
+def _rate_checks(res, gen: PolytopicSystem) -> dict:
+    """Frozen closed loops K(p, 0) over a 7 × 7 grid and 20 random points of the full box."""
+    lo, hi = gen.lower, gen.upper
+    pts = np.vstack([[(a, b) for a in np.linspace(lo[0], hi[0], 7)
+                      for b in np.linspace(lo[1], hi[1], 7)],
+                     gen.sample(20, rng=np.random.default_rng(11))])
+    norms = [hinf_norm(res.closed_loop_at(p)) for p in pts]
+    return {"max": max(n.value for n in norms), "stable": all(n.stable for n in norms),
+            "points": len(pts)}
+
+
+def _rate_simulations(plant, res, quick: bool) -> dict:
+    """Unit steps of the rate-bounded loop along the thesis spiral and a θ2(t) motion.
+
+    K(p, ṗ) is rebuilt at the output times (simulate_lpv's first-order hold): 3.3 ms apart on
+    the spiral, 1/3 rad of its 100 rad/s turn.
+    """
+    out = {}
+    runs = (("spiral", lpv_spiral(plant.centre, plant.halfwidth), T_END, 4501),
+            ("theta2", lambda tt: lpv_theta2_trajectory([tt])[0], T_THETA2, 1201))
+    for key, traj, span, points in runs:
+        t = np.linspace(0.0, span, points)
+        sim = simulate_lpv(plant, res, traj, t, lambda _t: 1.0, rtol=1e-5, atol=1e-8)
+        m = tracking_metrics(t, sim["y"][:, 0], 1.0, u=sim["u"][:, 0])
+        out[key] = {"overshoot": m.overshoot, "settling": m.settling_time,
+                    "rise": m.rise_time, "final_error": m.final_error,
+                    "peak_u": m.peak_control, "max_rate": np.max(np.abs(sim["pdot"]), axis=0)}
+    return out
+
+
+def _rate_bounded(quick: bool, verbose: bool) -> dict:
+    """The full-box design with the parameter-dependent (affine) Lyapunov form (issue 14)."""
+    if quick:
+        return {}
+    nu = lpv_rate_bounds()
+    plant, gen = lpv_box_plants(1.0)
+    res = lpv_hinfsyn(gen, 1, 1, lyapunov="affine", rate_bounds=nu, verbose=verbose)
+    _log(verbose, f"rate-bounded design on the full box: gamma {res.gamma:.4g}")
+    frozen = _frozen_optima()
+    return {"nu": nu, "res": res, "frozen": frozen, "checks": _rate_checks(res, gen),
+            "sims": _rate_simulations(plant, res, quick)}
+
+
+def _rate_numbers(rate: dict) -> dict:
+    """The rate-bounded design's numbers (strings saying why when not run)."""
+    if not rate:
+        return {"rate_bounded_full_box": "not run in quick mode (about 2 min of SDPs)"}
+    res, fr, ck, sims = rate["res"], rate["frozen"], rate["checks"], rate["sims"]
+    out = {
+        "rate_bounds": rate["nu"].tolist(), "rate_gamma": res.gamma,
+        "rate_gamma_opt": res.gamma_opt, "rate_backoff": res.backoff,
+        "rate_conditioning": res.conditioning, "rate_seconds": res.seconds,
+        "rate_grid_points": len(res.grid),
+        "frozen_optimum_worst": fr["worst"], "frozen_optimum_worst_at": fr["at"],
+        "frozen_optimum_points": fr["points"], "rate_gamma_over_frozen": res.gamma / fr["worst"],
+        "rate_frozen_max_norm": ck["max"], "rate_frozen_stable": ck["stable"],
+        "rate_frozen_points": ck["points"],
+    }
+    for key, m in sims.items():
+        out.update({f"rate_{key}_overshoot_percent": m["overshoot"],
+                    f"rate_{key}_settling_time_s": m["settling"],
+                    f"rate_{key}_rise_time_s": m["rise"],
+                    f"rate_{key}_final_error": m["final_error"],
+                    f"rate_{key}_peak_control_A": m["peak_u"],
+                    f"rate_{key}_max_rate": m["max_rate"].tolist()})
+    return out
+
+
+def _rate_prose(nums) -> str:
+    if "rate_gamma" not in nums:
+        return ("\n\n**Rate-bounded design on the full box** (parameter-dependent Lyapunov "
+                "function): not run in quick mode; the full report has it.")
+    nu = nums["rate_bounds"]
+    sp, th = ("spiral", "theta2")
+    return (
+        "\n\n**Rate-bounded design on the full box.** J_L changes only as fast as joint 2 "
+        "moves: with |θ̇2| ≤ 2π rad/s (assumed) the robot core gives |ṗ1| ≤ "
+        f"{nu[0]:.3g}, |ṗ2| ≤ {nu[1]:.3g} (docs/models/uncertainty_lpv.md). With affine "
+        "R(p), S(p) (`lpv_hinfsyn(..., lyapunov=\"affine\", rate_bounds=...)`, LMIs on "
+        f"{nums['rate_grid_points']} grid points and the rate corners, checked on a 7 × 7 "
+        f"grid) the full box with the printed Jm1 has γ = {nums['rate_gamma']:.4g} "
+        f"(γ* {nums['rate_gamma_opt']:.4g}, {nums['rate_seconds']:.0f} s), against the "
+        f"quadratic γ* = {nums['gamma_opt_full_box']:.3g}, the worst frozen H∞ optimum "
+        f"{nums['frozen_optimum_worst']:.4g} over a {FROZEN_GRID} × {FROZEN_GRID} grid of the "
+        "box (a lower bound for any scheduled controller: ratio "
+        f"{nums['rate_gamma_over_frozen']:.3f}) and the LTI centre design's "
+        f"{nums['lti_gamma_centre']:.4g} at the centre, "
+        f"{max(nums['lti_frozen_full_box_vertices']):.4g} at the worst full-box vertex. Frozen "
+        f"loops K(p, 0) at {nums['rate_frozen_points']} points: "
+        f"{'all stable' if nums['rate_frozen_stable'] else 'NOT all stable'}, largest norm "
+        f"{nums['rate_frozen_max_norm']:.4g} (≤ γ). Unit steps: along the joint-2 swing "
+        f"(peak |ṗ1| {nums[f'rate_{th}_max_rate'][0]:.3g}) overshoot "
+        f"{nums[f'rate_{th}_overshoot_percent']:.1f} %, 2 % settling "
+        f"{_seconds(nums[f'rate_{th}_settling_time_s'], T_THETA2)}; along the thesis spiral "
+        f"on the full box (peak |ṗ1| {nums[f'rate_{sp}_max_rate'][0]:.3g}, beyond the bound: "
+        "the Ẋ-terms use the saturated rate and no bound is claimed) overshoot "
+        f"{nums[f'rate_{sp}_overshoot_percent']:.1f} %, 2 % settling "
+        f"{_seconds(nums[f'rate_{sp}_settling_time_s'])}, peak current set point "
+        f"{nums[f'rate_{sp}_peak_control_A']:.3g} A."
     )
