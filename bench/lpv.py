@@ -201,11 +201,11 @@ def full_box_forms() -> None:
     box, a lower bound for any scheduled controller; times are ratios to the quadratic γ* SDP.
     """
     from plants.bosch_scara import lpv_rate_bounds
-    from plants.bosch_scara.sections.lpv import _frozen_optima
+    from plants.bosch_scara.designs import lpv_frozen_optima
 
     _, full = lpv_box_plants(1.0)
     nu = lpv_rate_bounds()
-    frozen = _frozen_optima()["worst"]
+    frozen = lpv_frozen_optima(5)["worst"]
     with threadpool_limits(1):
         gq, tq, eq = _timed(lambda: lpv_gamma_opt(full, 1, 1))
         print(f"full box, worst frozen optimum {frozen:.6g}; quadratic gamma* "

@@ -132,3 +132,22 @@ def test_theta2_motion_stays_in_the_box_within_the_rate():
     rate = np.max(np.abs(np.gradient(p, t, axis=0)), axis=0)
     assert np.all(rate <= lpv_rate_bounds(speed=2.0) * (1 + 1e-3))
     assert rate[0] >= 0.5 * lpv_rate_bounds(speed=2.0)[0]
+
+
+def test_rate_prose_has_no_nan():
+    # the section's full-mode paragraph: settling times that are NaN read "not reached"
+    from plants.bosch_scara.sections.lpv import T_THETA2, _rate_numbers, _rate_prose
+
+    assert "quick mode" in _rate_prose(_rate_numbers({}))
+    nums = {"rate_bounds": [0.388, 52.4], "rate_grid_points": 16, "rate_gamma": 13.2,
+            "rate_gamma_opt": 13.1, "rate_seconds": 40.0, "gamma_opt_full_box": 2.27e4,
+            "frozen_optimum_worst": 12.4, "rate_gamma_over_frozen": 1.07,
+            "lti_gamma_centre": 11.8, "lti_frozen_full_box_vertices": [21.7],
+            "rate_frozen_points": 69, "rate_frozen_stable": True, "rate_frozen_max_norm": 13.0}
+    for key in ("spiral", "theta2"):
+        nums.update({f"rate_{key}_max_rate": [2.0, 700.0], f"rate_{key}_overshoot_percent": 4.0,
+                     f"rate_{key}_settling_time_s": float("nan"),
+                     f"rate_{key}_peak_control_A": 11.0})
+    text = _rate_prose(nums)
+    assert "nan" not in text.lower()
+    assert f"not reached within {T_THETA2:g} s" in text and "not reached within 15 s" in text

@@ -54,6 +54,7 @@ __all__ = [
     "MuDesign",
     "dgk_controller",
     "lpv_box_plants",
+    "lpv_frozen_optima",
     "lpv_generalized_plant",
     "lpv_joint",
     "lpv_spiral",
@@ -254,6 +255,24 @@ def lpv_box_plants(scale: float) -> tuple[PolytopicSystem, PolytopicSystem]:
     gen = PolytopicSystem([lpv_generalized_plant(v) for v in plant.vertices], plant.params,
                           plant.names)
     return plant, gen
+
+
+def lpv_frozen_optima(points: int = 5) -> dict:
+    """hinfsyn's γ on a ``points × points`` grid of the full box, and the worst of them.
+
+    No scheduled controller, whatever its Lyapunov function, does better than the worst frozen
+    H∞ optimum over its box: the lower bound the LPV designs are measured against. Returns
+    ``worst``, its parameter ``at`` and the number of ``points``.
+    """
+    from robustctl.hinf import hinfsyn
+
+    full = lpv_joint_model(1)
+    lo, hi = full.lower, full.upper
+    pts = [(float(a), float(b)) for a in np.linspace(lo[0], hi[0], points)
+           for b in np.linspace(lo[1], hi[1], points)]
+    gams = [float(hinfsyn(lpv_generalized_plant(lpv_joint(p)), 1, 1).gamma) for p in pts]
+    k = int(np.argmax(gams))
+    return {"worst": gams[k], "at": list(pts[k]), "points": len(pts)}
 
 
 def lpv_spiral(centre, halfwidth) -> Callable[[float], np.ndarray]:

@@ -22,10 +22,10 @@ on the check grid (``RateBoundedResult.check_points``), as in LPVTools' gridded 
 
 The controller at ``(p, ṗ)`` is rebuilt from the explicit formulas of :mod:`._reconstruct`
 with ``M = I``, ``N = I − S R`` (so ``Ṁ = 0``): the transformed data solve the basic LMI with
-``Ψ + diag(−Ṙ, Ṡ, 0, 0)`` and the change of variables gets ``Â = Â' + S Ṙ`` (the Ẋ-term;
-Apkarian & Adams 1998, Eq. 3.14 with their X, Y our R, S). With ``lyapunov="quadratic"``
-there are no Ẋ-terms and the controller does not depend on ṗ. The closed-loop Lyapunov matrix
-is ``Xcl = [[S, I − S R], [I − R S, R S R − R]]``.
+``Ψ + diag(−Ṙ, Ṡ, 0, 0)`` and the change of variables gets ``Â = Â' + S Ṙ`` (the Ẋ-term,
+from ``Π1ᵀ Ẋcl Π1 = [[−Ṙ, −(SṘ)ᵀ], [−SṘ, Ṡ]]`` with ``Π1 = [[R, I], [I, 0]]``, see
+:func:`.rate_result.controller_data`). The closed-loop Lyapunov matrix is
+``Xcl = [[S, I − S R], [I − R S, R S R − R]]``.
 """
 
 from __future__ import annotations

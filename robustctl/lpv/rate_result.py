@@ -31,8 +31,11 @@ def lyapunov_pair(form: LyapunovForm, Rk, Sk, p, pdot):
 def controller_data(v: Partition, R, S, dR, dS, gamma: float, rho_hint=None):
     """Controller ``[[Ak, Bk], [Ck, Dk]]`` at one (p, ṗ) (module :mod:`.rate_bounded`), or None.
 
-    With ``M = I`` and ``N = I − S R``: ``Â = Â' + S Ṙ`` where ``Â'`` solves the basic LMI with
-    the derivative terms, then the change of variables of Gahinet & Apkarian (1994).
+    With ``M = I`` and ``N = I − S R``, ``Π1 = [[R, I], [I, 0]]`` is constant up to R and
+    ``Xcl Π1 = Π2 = [[I, S], [0, Nᵀ]]``, so ``Π1ᵀ Ẋcl Π1 = Π1ᵀ Π̇2 − Π2ᵀ Π̇1 =
+    [[−Ṙ, −(S Ṙ)ᵀ], [−S Ṙ, Ṡ]]`` (using ``Ṅᵀ = −(Ṙ S + R Ṡ)``). The diagonal joins Ψ; the
+    off-diagonal sits where Â does, so ``Â = Â' + S Ṙ`` where ``Â'`` solves the basic LMI with
+    ``Ψ + diag(−Ṙ, Ṡ, 0, 0)``; then the change of variables of Gahinet & Apkarian (1994).
     """
     out = _transformed(v, R, S, gamma, (dR, dS), rho_hint)
     if out[0] is None:

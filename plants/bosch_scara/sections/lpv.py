@@ -8,6 +8,12 @@ M = 1.5) on the tracking error and ``Wu = 1`` on the control, ``min ‖[Wp S; Wu
 Controllers come from :func:`robustctl.lpv.lpv_hinfsyn` (Apkarian–Gahinet); the LTI comparison is
 an H∞ design at the box centre (:func:`robustctl.hinf.hinfsyn`), checked at the box vertices.
 
+In full mode the whole box is designed too, with a parameter-dependent (affine) Lyapunov function
+and the rate bounds of J_L that the robot's joint-2 speed implies (``lpv_hinfsyn(...,
+lyapunov="affine", rate_bounds=lpv_rate_bounds())``, docs/models/uncertainty_lpv.md), and
+compared with the quadratic γ*, the worst frozen H∞ optimum over the box and the LTI centre
+design; it is simulated along the spiral and along a joint-2 swing θ2(t).
+
 Two departures from the thesis's set-up, both stated in the summary: the load torque τ_LD is a
 second exogenous input (without it the joint's integrator is not excited by ``w`` and the problem
 is singular: SB10AD and the LMIs both fail), and no input prefilter ``W_f`` is used, because the
@@ -28,6 +34,7 @@ from plants.bosch_scara import (
 )
 from plants.bosch_scara.designs import (
     lpv_box_plants,
+    lpv_frozen_optima,
     lpv_generalized_plant,
     lpv_joint,
     lpv_spiral,
@@ -374,17 +381,6 @@ FROZEN_GRID = 5
 T_THETA2 = 6.0
 
 
-def _frozen_optima() -> dict:
-    """hinfsyn's γ at a grid over the full box: no scheduled controller can do better."""
-    full = lpv_joint_model(1)
-    lo, hi = full.lower, full.upper
-    pts = [(a, b) for a in np.linspace(lo[0], hi[0], FROZEN_GRID)
-           for b in np.linspace(lo[1], hi[1], FROZEN_GRID)]
-    gams = [float(hinfsyn(lpv_generalized_plant(lpv_joint(p)), 1, 1).gamma) for p in pts]
-    k = int(np.argmax(gams))
-    return {"worst": gams[k], "at": list(pts[k]), "points": len(pts)}
-
-
 def _rate_checks(res, gen: PolytopicSystem) -> dict:
     """Frozen closed loops K(p, 0) over a 7 × 7 grid and 20 random points of the full box."""
     lo, hi = gen.lower, gen.upper
@@ -421,9 +417,10 @@ def _rate_bounded(quick: bool, verbose: bool) -> dict:
         return {}
     nu = lpv_rate_bounds()
     plant, gen = lpv_box_plants(1.0)
-    res = lpv_hinfsyn(gen, 1, 1, lyapunov="affine", rate_bounds=nu, verbose=verbose)
+    # 4 points per axis: on 3 the check adds a cutting plane and the design takes longer
+    res = lpv_hinfsyn(gen, 1, 1, lyapunov="affine", rate_bounds=nu, grid=4, verbose=verbose)
     _log(verbose, f"rate-bounded design on the full box: gamma {res.gamma:.4g}")
-    frozen = _frozen_optima()
+    frozen = lpv_frozen_optima(FROZEN_GRID)
     return {"nu": nu, "res": res, "frozen": frozen, "checks": _rate_checks(res, gen),
             "sims": _rate_simulations(plant, res, quick)}
 
