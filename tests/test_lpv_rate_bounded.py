@@ -8,7 +8,13 @@ import pytest
 
 from robustctl.errors import DimensionError, InvalidOptionError, UncertaintyError
 from robustctl.hinf import hinfsyn
-from robustctl.lpv import PolytopicSystem, lpv_hinfsyn, quadratic_hinf, simulate_lpv
+from robustctl.lpv import (
+    PolytopicSystem,
+    lpv_gamma_opt,
+    lpv_hinfsyn,
+    quadratic_hinf,
+    simulate_lpv,
+)
 from robustctl.lpv.rate_result import RateBoundedResult
 from robustctl.norms import hinf_norm
 
@@ -49,6 +55,8 @@ def test_vertex_grid_without_rate_is_the_worst_vertex():
     ref = max(hinfsyn(_gen(a), 1, 1).gamma for a in (0.5, 2.0))
     res = lpv_hinfsyn(psys, 1, 1, lyapunov="affine", rate_bounds=[0.0], grid=2)
     assert res.gamma_opt == pytest.approx(ref, rel=1e-3)
+    # and a rate-bounded design is never worse than the quadratic one (constant R_0, S_0 only)
+    assert res.gamma_opt <= lpv_gamma_opt(psys, 1, 1) * (1 + 1e-6)
 
 
 def test_frozen_loops_stable_within_gamma():
