@@ -428,7 +428,8 @@ def _rate_bounded(quick: bool, verbose: bool) -> dict:
 def _rate_numbers(rate: dict) -> dict:
     """The rate-bounded design's numbers (strings saying why when not run)."""
     if not rate:
-        return {"rate_bounded_full_box": "not run in quick mode (about 2 min of SDPs)"}
+        return {"rate_bounded_full_box": "not run in quick mode (the design, its checks and "
+                                         "simulations take about 2 min)"}
     res, fr, ck, sims = rate["res"], rate["frozen"], rate["checks"], rate["sims"]
     out = {
         "rate_bounds": rate["nu"].tolist(), "rate_gamma": res.gamma,
