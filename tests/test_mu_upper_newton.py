@@ -11,9 +11,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from robustctl.mu._smooth import _objective
 from robustctl.mu.bounds import scalings
 from robustctl.mu.layout import layout_of
-from robustctl.mu.upper import _objective, polish_upper, upper_bound
+from robustctl.mu.upper import polish_upper, upper_bound
 from robustctl.mu.upper_newton import _to_theta, second_order
 from robustctl.uncertain import BlockStructure
 

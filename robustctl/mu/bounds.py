@@ -14,6 +14,7 @@ from ..errors import DimensionError, UncertaintyError
 from ..uncertain import BlockStructure
 from . import lower as _lower
 from . import upper as _upper
+from ._smooth import _g_linear
 from .layout import Layout, layout_of
 
 __all__ = ["MuBounds", "as_structure", "check_matrices", "mu_bounds", "per_block", "scalings"]
@@ -143,7 +144,7 @@ def check_matrices(M, blocks: BlockStructure, argname: str = "M") -> np.ndarray:
 def scalings(layout: Layout, sol: _upper.UpperSolution, n: int):
     """Certificate matrices and per-block scales of the ``n``-th matrix of an upper solution."""
     theta = sol.theta[n : n + 1]
-    lin, _ = _upper._g_linear(layout, theta)
+    lin, _ = _g_linear(layout, theta)
     lc, lr = layout.unpack_l(lin)
     lc, lr = lc[0], lr[0]
     d_c, d_r = lc @ lc.conj().T, lr @ lr.conj().T

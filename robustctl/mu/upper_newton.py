@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._smooth import _STEP_TIERS, _g_linear, _objective
 from .layout import Layout
 
 __all__ = ["newton_path"]
@@ -53,8 +54,6 @@ def second_order(layout: Layout, M, theta, temp, scale):
     Only the k active eigenvectors enter (``W ≈ V_k diag(π_k) V_kᴴ`` up to 1e-10): every
     parameter costs O(k·n²), not O(n³).
     """
-    from .upper import _g_linear
-
     lin, _ = _g_linear(layout, theta)
     N, p = theta.shape
     ec = np.exp(lin @ layout.log_c.T)
@@ -170,8 +169,6 @@ def _to_theta(layout, y):
 
 def _backtrack(layout, M, y, f, d, slope, temp, scale, box):
     """Armijo backtracking along y + s·d over the tiers of shorter steps (the full one failed)."""
-    from .upper import _STEP_TIERS, _objective
-
     n, p = y.shape
     new_y, failed = y.copy(), np.ones(n, dtype=bool)
     todo = np.arange(n)
@@ -209,8 +206,6 @@ def newton_path(
     matrix when the Newton decrement is below _STOP·t (f is then within about that of the stage's
     minimum) or no step decreases f. ``box`` bounds θ (G̃ in asinh units, as in upper.py).
     """
-    from .upper import _objective
-
     N, p = theta.shape
     ones = np.ones(N)
     ybox = box.astype(float).copy()
