@@ -17,7 +17,8 @@ Run: python bench/dk.py [--points N] [--iterations K] [--dv-iterations K]
    analysis of every iterate), the settings of the ``mu_synthesis`` section: total wall time
    (target < 60 s on the 2-core machine) and its split into H∞ synthesis, μ analysis and D-scale
    fitting; complex D-K (``method="dk"``, the section's μ controller) and D,G-K
-   (``method="dgk"``, mixed-μ synthesis, :func:`plants.bosch_scara.designs.dgk_controller`).
+   (``method="dgk"``, mixed-μ synthesis,
+   :func:`robustctl_plants.bosch_scara.designs.dgk_controller`).
 2. The complex version of the same problem (δ_J, δ_F complex), ``K`` D-K steps with the same
    grid, by robustctl and by dkpy (``DkIterFixedOrder``: SLICOT SB10AD synthesis, LMI-bisection
    μ, SB10YD fits), in the same run: final peak μ, time and the ratio. dkpy runs in a child
@@ -32,12 +33,12 @@ import time
 
 import numpy as np
 
-from plants.bosch_scara.designs import DGK_MAX_ITER
-from plants.bosch_scara.problems import robust_problem
 from robustctl.dk import musyn
 from robustctl.dk.examples import distillation_problem
 from robustctl.lft import lft_lower
 from robustctl.mu import mussv
+from robustctl_plants.bosch_scara.designs import DGK_MAX_ITER
+from robustctl_plants.bosch_scara.problems import robust_problem
 
 DKPY_TIME_LIMIT = 600.0  # s
 DV_OMEGA = np.logspace(-3, 3, 61)  # the grid of S&P's D-K script (Table 8.3)

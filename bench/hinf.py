@@ -33,7 +33,7 @@ def _problems():
     s = ct.tf("s")
     yield ("S&P Example 2.11", 200 / ((10 * s + 1) * (0.05 * s + 1) ** 2),
            performance_weight(1.5, 10.0, 1e-4))
-    from plants.bosch_scara.problems import mixsyn_problem
+    from robustctl_plants.bosch_scara.problems import mixsyn_problem
 
     prob = mixsyn_problem(1)
     yield "SCARA §4.6.1 design 1", prob.G_design, prob.weight

@@ -36,10 +36,10 @@ import control as ct
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from plants.bosch_scara.designs import lpv_box_plants
 from robustctl.errors import RobustCtlError
 from robustctl.hinf import augw, hinfsyn
 from robustctl.lpv import PolytopicSystem, lpv_gamma_opt, lpv_hinfsyn, quadratic_hinf
+from robustctl_plants.bosch_scara.designs import lpv_box_plants
 
 SCALE = 0.35  # the reduced box the lpv section selects (largest with γ* <= 1.25 × centre)
 OLD = "4868e31"  # the code before the scaled LMIs (explicit controller formulas, balancing)
@@ -200,8 +200,8 @@ def full_box_forms() -> None:
     The reference for every γ is the worst frozen H∞ optimum (hinfsyn) over a 5 x 5 grid of the
     box, a lower bound for any scheduled controller; times are ratios to the quadratic γ* SDP.
     """
-    from plants.bosch_scara import lpv_rate_bounds
-    from plants.bosch_scara.designs import lpv_frozen_optima
+    from robustctl_plants.bosch_scara import lpv_rate_bounds
+    from robustctl_plants.bosch_scara.designs import lpv_frozen_optima
 
     _, full = lpv_box_plants(1.0)
     nu = lpv_rate_bounds()

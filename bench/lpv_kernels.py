@@ -2,7 +2,8 @@
 
 Run: python bench/lpv_kernels.py [--jobs 2] [--kernels Haswell,Sandybridge,Nehalem,Prescott]
 
-Runs only :func:`plants.bosch_scara.sections.lpv.run` (quick mode) once per kernel, each in a
+Runs only :func:`robustctl_plants.bosch_scara.sections.lpv.run` (quick mode) once per kernel, each
+in a
 subprocess with ``OPENBLAS_CORETYPE`` set and one BLAS thread (the kernel actually loaded is read
 back with threadpoolctl, as in tests/portability.py), and prints one row per number of the
 section: its value under each kernel and the largest relative spread. Numbers that differ by more
@@ -26,7 +27,7 @@ ROOT = Path(__file__).resolve().parent.parent
 _CHILD = (
     "import json, sys, time; from threadpoolctl import threadpool_info; "
     "import numpy; numpy.linalg.svd(numpy.eye(8)); "
-    "from plants.bosch_scara.sections import lpv; t0 = time.perf_counter(); "
+    "from robustctl_plants.bosch_scara.sections import lpv; t0 = time.perf_counter(); "
     "res = lpv.run(quick=True, verbose=False); "
     "arch = sorted({i.get('architecture') or '?' for i in threadpool_info() "
     "if i.get('internal_api') == 'openblas'}); "

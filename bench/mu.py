@@ -39,8 +39,8 @@ from robustctl.uncertain import BlockStructure
 def problem():
     """(N, RP block structure, description): the SCARA H∞ closed loop, or a stand-in."""
     try:
-        from plants.bosch_scara.problems import robust_hinf_design, robust_problem
         from robustctl.lft import lft_lower
+        from robustctl_plants.bosch_scara.problems import robust_hinf_design, robust_problem
     except ImportError as exc:  # pragma: no cover - only without the SCARA problem
         import control
 

@@ -1,6 +1,7 @@
 """Benchmark: the θ2 × payload μ-margin sweep of the Bosch SCARA on three executors.
 
-The sweep (``plants.bosch_scara.sweeps.MU_MARGINS``): at each pose θ2 and payload, RS/NP/RP μ of
+The sweep (``robustctl_plants.bosch_scara.sweeps.MU_MARGINS``): at each pose θ2 and payload,
+RS/NP/RP μ of
 the joint-1 H∞ and μ controllers with δ_J frozen at that pose's inertia. Baseline: the serial
 run. Timed in one run: serial, a two-process ``ProcessPoolExecutor`` and a two-worker
 ``LocalCluster`` (one thread per worker process), speed-up against serial, the dispatch overhead
@@ -24,9 +25,9 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from plants.bosch_scara.designs import mu_controller
-from plants.bosch_scara.sweeps import MU_MARGINS
 from robustctl.sweep import sweep
+from robustctl_plants.bosch_scara.designs import mu_controller
+from robustctl_plants.bosch_scara.sweeps import MU_MARGINS
 
 
 def _same(a: np.ndarray, b: np.ndarray) -> bool:

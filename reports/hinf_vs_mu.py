@@ -16,9 +16,13 @@ import numpy as np
 from matplotlib.figure import Figure
 
 import robustctl as rc
-from plants.bosch_scara.designs import degradation_options, mu_controller, perturbed_family
-from plants.bosch_scara.problems import delta_grid_points, robust_hinf_design
 from robustctl import plotting
+from robustctl_plants.bosch_scara.designs import (
+    degradation_options,
+    mu_controller,
+    perturbed_family,
+)
+from robustctl_plants.bosch_scara.problems import delta_grid_points, robust_hinf_design
 
 parser = argparse.ArgumentParser(description="H-inf versus mu controller of joint 1.")
 parser.add_argument("--quick", action="store_true", help="the quick mu controller, coarse grids")

@@ -16,15 +16,15 @@ from pathlib import Path
 import numpy as np
 
 import robustctl as rc
-from plants.bosch_scara import joint_model, parameters, torsional_mode
-from plants.bosch_scara.designs import JM_CASES, jm_settings, lpv_quadratic_gammas
-from plants.bosch_scara.problems import (
+from robustctl import plotting
+from robustctl_plants.bosch_scara import joint_model, parameters, torsional_mode
+from robustctl_plants.bosch_scara.designs import JM_CASES, jm_settings, lpv_quadratic_gammas
+from robustctl_plants.bosch_scara.problems import (
     mixsyn_design,
     mixsyn_weight,
     robust_hinf_design,
     robust_problem,
 )
-from robustctl import plotting
 
 parser = argparse.ArgumentParser(description="Sensitivity of the study to the motor inertia.")
 parser.add_argument("--quick", action="store_true", help="coarser grids, one D-K step")

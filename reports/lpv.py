@@ -17,14 +17,6 @@ import control as ct
 import numpy as np
 
 import robustctl as rc
-from plants.bosch_scara import lpv_joint_model
-from plants.bosch_scara.designs import (
-    lpv_box_plants,
-    lpv_generalized_plant,
-    lpv_joint,
-    lpv_spiral,
-)
-from plants.bosch_scara.sections.lpv import GAMMA_GROWTH, SCALES, T_END  # the box scan's rule
 from robustctl import plotting
 from robustctl.errors import SolverError
 from robustctl.lpv import (
@@ -34,6 +26,18 @@ from robustctl.lpv import (
     lpv_hinfsyn,
     simulate_lpv,
     tracking_metrics,
+)
+from robustctl_plants.bosch_scara import lpv_joint_model
+from robustctl_plants.bosch_scara.designs import (
+    lpv_box_plants,
+    lpv_generalized_plant,
+    lpv_joint,
+    lpv_spiral,
+)
+from robustctl_plants.bosch_scara.sections.lpv import (  # the box scan's rule
+    GAMMA_GROWTH,
+    SCALES,
+    T_END,
 )
 
 parser = argparse.ArgumentParser(description="Polytopic LPV H-inf design of joint 1.")

@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 
 import robustctl as rc
-from plants.bosch_scara.designs import mu_options, perturbed_family
-from plants.bosch_scara.problems import closed_loops, delta_grid_points, robust_problem
 from robustctl import plotting
+from robustctl_plants.bosch_scara.designs import mu_options, perturbed_family
+from robustctl_plants.bosch_scara.problems import closed_loops, delta_grid_points, robust_problem
 
 parser = argparse.ArgumentParser(description="D-K mu-synthesis of the joint-1 controller.")
 parser.add_argument("--quick", action="store_true", help="coarse grid, at most 4 D-K steps")

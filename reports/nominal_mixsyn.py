@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 
 import robustctl as rc
-from plants.bosch_scara.problems import HINF_RTOL, closed_loops, mixsyn_problem
 from robustctl import plotting
 from robustctl.errors import AssumptionError
+from robustctl_plants.bosch_scara.problems import HINF_RTOL, closed_loops, mixsyn_problem
 
 parser = argparse.ArgumentParser(description="S/KS mixed-sensitivity designs of joint 1.")
 parser.add_argument("--quick", action="store_true", help="coarser frequency grid")

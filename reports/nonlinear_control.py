@@ -18,7 +18,11 @@ import numpy as np
 from matplotlib.figure import Figure
 
 import robustctl as rc
-from plants.bosch_scara.sections.nonlinear_control import (  # the thesis's gains (§5.1, §5.2.5)
+from robustctl.nonlinear import filtered_step, quintic, sinusoid
+from robustctl.robot import presets
+
+# the thesis's gains (§5.1, §5.2.5)
+from robustctl_plants.bosch_scara.sections.nonlinear_control import (
     K_SWITCH,
     KD_SMC,
     LAMBDA,
@@ -26,9 +30,7 @@ from plants.bosch_scara.sections.nonlinear_control import (  # the thesis's gain
     PD_RR,
     PHI,
 )
-from plants.bosch_scara.servo import joint_servos
-from robustctl.nonlinear import filtered_step, quintic, sinusoid
-from robustctl.robot import presets
+from robustctl_plants.bosch_scara.servo import joint_servos
 
 parser = argparse.ArgumentParser(description="Nonlinear control laws of thesis chapter 5.")
 parser.add_argument("--quick", action="store_true", help="0.3 s runs, loose tolerances")

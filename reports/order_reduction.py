@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 
 import robustctl as rc
-from plants.bosch_scara.designs import (
+from robustctl import plotting
+from robustctl_plants.bosch_scara.designs import (
     RP_TOLERANCE,
     closed_loop_stable,
     mu_controller,
@@ -24,8 +25,7 @@ from plants.bosch_scara.designs import (
     scan_orders,
     thesis_reduced_controller,
 )
-from plants.bosch_scara.problems import closed_loops
-from robustctl import plotting
+from robustctl_plants.bosch_scara.problems import closed_loops
 
 parser = argparse.ArgumentParser(description="Order reduction of the joint-1 mu controller.")
 parser.add_argument("--quick", action="store_true", help="the quick mu controller")

@@ -16,9 +16,9 @@ import control as ct
 import numpy as np
 from matplotlib.figure import Figure
 
-from plants.bosch_scara import parameters, torsional_mode, uncertain_joint_model
-from plants.bosch_scara.problems import delta_grid_points
 from robustctl import plotting
+from robustctl_plants.bosch_scara import parameters, torsional_mode, uncertain_joint_model
+from robustctl_plants.bosch_scara.problems import delta_grid_points
 
 parser = argparse.ArgumentParser(description="Open-loop family of the joint-1 servo model.")
 parser.add_argument("--quick", action="store_true", help="3 x 3 grid instead of 5 x 5")

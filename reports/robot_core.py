@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from plants.bosch_scara.designs import robot_core_grids
 from robustctl import plotting
 from robustctl.robot import presets, workspace
+from robustctl_plants.bosch_scara.designs import robot_core_grids
 
 parser = argparse.ArgumentParser(description="Robot-core analyses of thesis chapters 2-3.")
 parser.add_argument("--quick", action="store_true", help="coarser grids, fewer samples")

@@ -15,15 +15,15 @@ from pathlib import Path
 import numpy as np
 
 import robustctl as rc
-from plants.bosch_scara.problems import (
+from robustctl import plotting
+from robustctl.stability import stability
+from robustctl_plants.bosch_scara.problems import (
     HINF_RTOL,
     best_constant_scaling,
     closed_loops,
     delta_grid_points,
     robust_problem,
 )
-from robustctl import plotting
-from robustctl.stability import stability
 
 parser = argparse.ArgumentParser(description="Robust H-inf design of joint 1 (Fig. 4.17).")
 parser.add_argument("--quick", action="store_true", help="3 x 3 delta grid, coarser grids")

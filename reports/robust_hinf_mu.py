@@ -17,9 +17,9 @@ import numpy as np
 from matplotlib.figure import Figure
 
 import robustctl as rc
-from plants.bosch_scara.designs import robust_hinf_mu_grids
-from plants.bosch_scara.problems import robust_hinf_design, robust_problem
 from robustctl import plotting
+from robustctl_plants.bosch_scara.designs import robust_hinf_mu_grids
+from robustctl_plants.bosch_scara.problems import robust_hinf_design, robust_problem
 
 parser = argparse.ArgumentParser(description="mu-analysis of the robust H-inf design.")
 parser.add_argument("--quick", action="store_true", help="coarser grids")

@@ -19,7 +19,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 import robustctl as rc
-from plants.bosch_scara.designs import line_task, selection_options, two_circles_task
+from robustctl_plants.bosch_scara.designs import line_task, selection_options, two_circles_task
 
 parser = argparse.ArgumentParser(description="Configuration and control selection (ch. 6).")
 parser.add_argument("--quick", action="store_true", help="one length scale, fewer samples")

@@ -19,8 +19,13 @@ PRODUCT = ("robustctl", "plants")
 CHECKED = (*PRODUCT, "bench", "reports")
 
 
+#: Folders that install under another name (pyproject.toml's package-dir).
+INSTALLED_AS = {"plants": "robustctl_plants"}
+
+
 def _module_name(path: Path) -> str:
     parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    parts[0] = INSTALLED_AS.get(parts[0], parts[0])
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 

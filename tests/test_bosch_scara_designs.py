@@ -1,4 +1,5 @@
-"""plants.bosch_scara.designs: the study's designs and the per-build cache the sections share.
+"""robustctl_plants.bosch_scara.designs: the study's designs and the per-build cache the sections
+share.
 
 The LPV building blocks (generalized plant, spiral, shrunk boxes) are checked in
 tests/test_lpv_scara.py, the D-K iteration on the robust problem in tests/test_dk_scara.py.
@@ -11,10 +12,10 @@ import inspect
 import numpy as np
 import pytest
 
-from plants.bosch_scara import designs
-from plants.bosch_scara.designs import Designs, thesis_reduced_controller
-from plants.bosch_scara.problems import mixsyn_design, robust_hinf_design
-from plants.bosch_scara.report import REPORT, SECTION_IDS
+from robustctl_plants.bosch_scara import designs
+from robustctl_plants.bosch_scara.designs import Designs, thesis_reduced_controller
+from robustctl_plants.bosch_scara.problems import mixsyn_design, robust_hinf_design
+from robustctl_plants.bosch_scara.report import REPORT, SECTION_IDS
 
 CORRECTED = {"Jm": 1.075e-4}  # the jm_sensitivity section's second case
 

@@ -7,11 +7,11 @@ import math
 
 import numpy as np
 
-from plants.bosch_scara import joint_model
-from plants.bosch_scara.designs import robust_hinf_design
-from plants.bosch_scara.joint_designs_on_robot import run_controller, spiral_speed
-from plants.bosch_scara.servo import current_loop_servos, lpv_schedule
 from robustctl.robot import presets
+from robustctl_plants.bosch_scara import joint_model
+from robustctl_plants.bosch_scara.designs import robust_hinf_design
+from robustctl_plants.bosch_scara.joint_designs_on_robot import run_controller, spiral_speed
+from robustctl_plants.bosch_scara.servo import current_loop_servos, lpv_schedule
 
 
 def test_current_loop_servo_is_the_joint_model():
@@ -63,8 +63,8 @@ def test_frozen_theta2_matches_the_linear_prediction():
 
 def test_lpv_table_interpolates_the_scheduled_controller():
     """The θ2 table of an LPV result reproduces controller_matrices(p(θ2)) between its nodes."""
-    from plants.bosch_scara.joint_designs_on_robot import _law
-    from plants.bosch_scara.parameters import parameters
+    from robustctl_plants.bosch_scara.joint_designs_on_robot import _law
+    from robustctl_plants.bosch_scara.parameters import parameters
 
     class Affine:  # an LPV-like result whose matrices are affine in p: interpolation error O(h²)
         order = 1

@@ -8,8 +8,8 @@ import control
 import numpy as np
 import pytest
 
-from plants import bosch_scara
 from robustctl.errors import RobotModelError, UncertaintyError
+from robustctl_plants import bosch_scara
 
 # 200 points from 0.01 rad/s to 1000 rad/s (one decade beyond the torsional mode and the current
 # loop's -85 rad/s pole). Far above that |G| falls below 1e-10 and evaluating C (jωI − A)⁻¹ B is
@@ -211,7 +211,7 @@ def test_bad_input():
 
 
 def test_plant_family_section_quick():
-    from plants.bosch_scara.sections import plant_family
+    from robustctl_plants.bosch_scara.sections import plant_family
 
     result = plant_family.run(quick=True, verbose=False)
     numbers = result.numbers

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from plants.bosch_scara import parameters
-from plants.bosch_scara.servo import joint_servos
 from robustctl.robot import presets
+from robustctl_plants.bosch_scara import parameters
+from robustctl_plants.bosch_scara.servo import joint_servos
 
 
 def test_servo_numbers_are_the_tables():

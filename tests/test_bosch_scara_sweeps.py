@@ -7,17 +7,17 @@ import math
 import numpy as np
 import pytest
 
-from plants.bosch_scara import joint_model
-from plants.bosch_scara.problems import robust_hinf_design
-from plants.bosch_scara.sweeps import (
+from robustctl.errors import RobotModelError
+from robustctl.norms import hinf_norm
+from robustctl_plants.bosch_scara import joint_model
+from robustctl_plants.bosch_scara.problems import robust_hinf_design
+from robustctl_plants.bosch_scara.sweeps import (
     MU_MARGINS,
     frozen_inertia_plant,
     joint1_margins,
     margin_grid,
     payload_inertia,
 )
-from robustctl.errors import RobotModelError
-from robustctl.norms import hinf_norm
 
 
 @pytest.mark.parametrize("theta2", [0.0, 0.7, math.pi / 2, 2.5])

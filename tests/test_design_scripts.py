@@ -2,7 +2,8 @@
 
 The cheap scripts run in quick mode (in this process, with ``runpy``) and their headline numbers
 must equal the section's, bit for bit: both call the same builders of
-:mod:`plants.bosch_scara.problems` and :mod:`plants.bosch_scara.designs`. For the costly ones
+:mod:`robustctl_plants.bosch_scara.problems` and :mod:`robustctl_plants.bosch_scara.designs`. For
+the costly ones
 (H∞ of Fig. 4.17, D-K, the μ-analyses, the LPV LMIs, the simulations, the configuration
 ranking) the first costly call is intercepted: the script and the section must hand the same
 plant (or task) and the same options to it.
@@ -22,9 +23,9 @@ import pytest
 from matplotlib.figure import Figure
 
 import robustctl as rc
-from plants.bosch_scara import designs as study_designs
-from plants.bosch_scara import problems
-from plants.bosch_scara.report import SECTION_IDS
+from robustctl_plants.bosch_scara import designs as study_designs
+from robustctl_plants.bosch_scara import problems
+from robustctl_plants.bosch_scara.report import SECTION_IDS
 
 REPORTS = Path(__file__).resolve().parents[1] / "reports"
 
@@ -44,7 +45,7 @@ def _run_script(name: str, out: Path, monkeypatch) -> dict:
 
 
 def _section(name: str):
-    return importlib.import_module(f"plants.bosch_scara.sections.{name}").run(
+    return importlib.import_module(f"robustctl_plants.bosch_scara.sections.{name}").run(
         quick=True, verbose=False)
 
 
@@ -56,7 +57,7 @@ def _reproduces(result, name: str) -> None:
 def test_every_section_names_its_script():
     for sid in SECTION_IDS:
         assert (REPORTS / f"{sid}.py").is_file(), f"no design script for section {sid!r}"
-        source = importlib.util.find_spec(f"plants.bosch_scara.sections.{sid}").origin
+        source = importlib.util.find_spec(f"robustctl_plants.bosch_scara.sections.{sid}").origin
         text = Path(source).read_text(encoding="utf-8")
         assert f'reproduce("{sid}")' in text or f"Reproduce: `python reports/{sid}.py`" in text
 
@@ -160,7 +161,7 @@ def test_robust_hinf_script_synthesises_the_design_problem(tmp_path, monkeypatch
 
 
 def test_robust_hinf_mu_script_analyses_the_section_loop(tmp_path, monkeypatch, capsys):
-    from plants.bosch_scara.sections import robust_hinf_mu
+    from robustctl_plants.bosch_scara.sections import robust_hinf_mu
 
     script, section = [], []
     monkeypatch.setattr(rc, "robust_analysis", _recorder(script))
@@ -191,14 +192,14 @@ def test_scripts_on_the_mu_controller_take_the_sections_design(name, tmp_path, m
     monkeypatch.setattr(sys, "argv", [f"{name}.py", "--quick", "--out", str(tmp_path)])
     with pytest.raises(_Called):
         runpy.run_path(str(REPORTS / f"{name}.py"), run_name="__main__")
-    section = importlib.import_module(f"plants.bosch_scara.sections.{name}")
+    section = importlib.import_module(f"robustctl_plants.bosch_scara.sections.{name}")
     with pytest.raises(_Called):
         section.run(quick=True, verbose=False)  # through Designs.mu
     assert [c["quick"] for c in calls] == [True, True]
 
 
 def test_the_order_scan_and_analysis_options_are_shared():
-    from plants.bosch_scara.sections import order_reduction
+    from robustctl_plants.bosch_scara.sections import order_reduction
 
     assert order_reduction.scan is study_designs.scan_orders
     omega = study_designs.mu_options(True)["omega"]
@@ -207,7 +208,7 @@ def test_the_order_scan_and_analysis_options_are_shared():
 
 
 def test_jm_sensitivity_script_analyses_the_sections_loop(tmp_path, monkeypatch, capsys):
-    from plants.bosch_scara.sections import jm_sensitivity
+    from robustctl_plants.bosch_scara.sections import jm_sensitivity
 
     script, section = [], []
     monkeypatch.setattr(rc, "robust_analysis", _recorder(script))
@@ -228,7 +229,7 @@ def test_lpv_script_designs_on_the_sections_box(tmp_path, monkeypatch, capsys):
     # γ* is faked (1.0 everywhere: the first box of the scan qualifies) and the synthesis is
     # intercepted, so no LMI is solved; both must hand the same vertex plants to lpv_hinfsyn
     import robustctl.lpv as lpv
-    from plants.bosch_scara.sections import lpv as section
+    from robustctl_plants.bosch_scara.sections import lpv as section
 
     script, design = [], []
     for module, calls in ((lpv, script), (section, design)):
@@ -248,7 +249,7 @@ def test_lpv_script_designs_on_the_sections_box(tmp_path, monkeypatch, capsys):
 
 
 def test_nonlinear_script_simulates_as_the_section(tmp_path, monkeypatch, capsys):
-    from plants.bosch_scara.sections import nonlinear_control as section
+    from robustctl_plants.bosch_scara.sections import nonlinear_control as section
 
     script, design = [], []
     monkeypatch.setattr(rc, "simulate", _recorder(script))
@@ -272,7 +273,7 @@ def test_nonlinear_script_simulates_as_the_section(tmp_path, monkeypatch, capsys
 
 
 def test_selection_script_ranks_the_sections_candidates(tmp_path, monkeypatch, capsys):
-    from plants.bosch_scara.sections import selection as section
+    from robustctl_plants.bosch_scara.sections import selection as section
 
     script, design = [], []
     monkeypatch.setattr(rc, "select_configuration", _recorder(script))

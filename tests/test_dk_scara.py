@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from plants.bosch_scara.problems import robust_hinf_design, robust_problem
 from robustctl.dk import musyn
 from robustctl.lft import lft_lower
 from robustctl.mu import mussv
+from robustctl_plants.bosch_scara.problems import robust_hinf_design, robust_problem
 
 OMEGA = np.logspace(-2, 4, 24)
 

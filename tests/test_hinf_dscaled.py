@@ -142,8 +142,8 @@ def test_fixed_gamma_below_the_optimum_is_still_infeasible(plants):
 def test_musyn_k_steps_keep_their_dscales_on_a_grid_from_1e_3():
     # D-K reported these K steps failing (hinfsyn said infeasible or A1), so its retry with
     # constant scalings ran instead: iterates with D-scale orders (0, 0) and μ 1.84, 1.52
-    from plants.bosch_scara.problems import robust_problem
     from robustctl.dk import musyn
+    from robustctl_plants.bosch_scara.problems import robust_problem
 
     prob = robust_problem(1)
     res = musyn(prob.P, prob.blocks, 1, 1, omega=np.logspace(-3, 4, 30), fit_order=1,

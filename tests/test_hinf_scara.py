@@ -6,11 +6,11 @@ import control as ct
 import numpy as np
 import pytest
 
-from plants.bosch_scara import problems
-from plants.bosch_scara.model import joint_model
 from robustctl.errors import AssumptionError
 from robustctl.hinf import augw, hinfsyn
 from robustctl.lft import lft_upper
+from robustctl_plants.bosch_scara import problems
+from robustctl_plants.bosch_scara.model import joint_model
 
 
 def test_true_plant_s_ks_problem_fails_a4_at_the_integrator():

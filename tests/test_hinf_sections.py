@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from plants.bosch_scara.sections import nominal_mixsyn, robust_hinf
+from robustctl_plants.bosch_scara.sections import nominal_mixsyn, robust_hinf
 
 
 @pytest.fixture(scope="module")

@@ -33,7 +33,8 @@ def test_no_private_name_is_imported_across_packages():
 
 @pytest.mark.parametrize("target, names, owner", [
     ("robustctl.lpv._plant", ("add_prefilter",), "robustctl.lpv"),
-    ("plants.bosch_scara.sections.lpv", ("_box",), "plants.bosch_scara.sections"),
+    ("robustctl_plants.bosch_scara.sections.lpv", ("_box",),
+     "robustctl_plants.bosch_scara.sections"),
     ("robustctl.mu", ("mussv",), None),
     ("robustctl._validate", ("finite_lti",), "robustctl"),
 ])

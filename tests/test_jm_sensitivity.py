@@ -7,20 +7,20 @@ import math
 import numpy as np
 import pytest
 
-from plants.bosch_scara import (
+from robustctl.errors import RobotModelError
+from robustctl_plants.bosch_scara import (
     joint_model,
     lpv_joint_model,
     parameters,
     uncertain_joint_model,
 )
-from plants.bosch_scara.parameters import OVERRIDABLE
-from plants.bosch_scara.problems import (
+from robustctl_plants.bosch_scara.parameters import OVERRIDABLE
+from robustctl_plants.bosch_scara.problems import (
     mixsyn_design,
     mixsyn_problem,
     robust_problem,
 )
-from plants.bosch_scara.sections import jm_sensitivity
-from robustctl.errors import RobotModelError
+from robustctl_plants.bosch_scara.sections import jm_sensitivity
 
 JM_PRINTED, JM_CORRECTED = 1.075e-2, 1.075e-4
 

@@ -233,7 +233,7 @@ def test_scara_cascade_controller_in_lft_lower():
     against C(0) = 100, so any realization of C cancels 9 of 16 digits and two exact routes agree
     to ~1e-16·1e9 = 1e-7 (python-control's own feedback is 2e-7 from L/(1+L) evaluated on the same
     realization); hence 1e-6 here, and 1e-9 on the well-conditioned loops above."""
-    from plants.bosch_scara import uncertain_joint_model
+    from robustctl_plants.bosch_scara import uncertain_joint_model
 
     s = control.tf("s")
     G = uncertain_joint_model(1)[0, 0].nominal

@@ -6,18 +6,18 @@ import control as ct
 import numpy as np
 import pytest
 
-from plants.bosch_scara import joint_model, lpv_joint_model
-from plants.bosch_scara.designs import (
-    LPV_WEIGHTS,
-    lpv_box_plants,
-    lpv_generalized_plant,
-    lpv_spiral,
-)
 from robustctl.errors import SolverError
 from robustctl.hinf import performance_weight
 from robustctl.lpv import lpv_gamma_opt, lpv_hinfsyn, quadratic_hinf
 from robustctl.lpv.analysis import _verify
 from robustctl.norms import hinf_norm
+from robustctl_plants.bosch_scara import joint_model, lpv_joint_model
+from robustctl_plants.bosch_scara.designs import (
+    LPV_WEIGHTS,
+    lpv_box_plants,
+    lpv_generalized_plant,
+    lpv_spiral,
+)
 
 
 def test_generalized_plant_matches_block_algebra():
@@ -98,10 +98,10 @@ def test_prefilter_leaves_the_centre_gamma_unchanged():
     # W_f = (s + 2π·40)/(s/2000 + 2π·100) is biproper, stable and minimum phase: K -> W_f⁻¹K maps
     # the controllers without W_f onto those with it, same closed loop, so the centre design's
     # closed-loop norm must be reached through W_f⁻¹ (to the H∞-norm evaluation's accuracy)
-    from plants.bosch_scara.designs import lpv_joint
-    from plants.bosch_scara.sections.lpv import _prefilter_gamma
     from robustctl.hinf import hinfsyn
     from robustctl.lft import lft_lower
+    from robustctl_plants.bosch_scara.designs import lpv_joint
+    from robustctl_plants.bosch_scara.sections.lpv import _prefilter_gamma
 
     centre = lpv_joint_model(1).centre
     P = lpv_generalized_plant(lpv_joint(centre))
@@ -113,7 +113,7 @@ def test_rate_bound_closed_form():
     # planar two-link inertia: M11(θ2) = a + b cos θ2, so d(1/M11)/dθ2 = b sin θ2 / M11² grows
     # on [0, π/2] (its derivative ∝ cos θ2 (a + b cos θ2) + 2 b sin² θ2 > 0): the maximum is
     # b / a² at θ2 = π/2, with a = M11(π/2) and b = M11(0) − M11(π/2)
-    from plants.bosch_scara import link_inertia, lpv_rate_bounds, parameters
+    from robustctl_plants.bosch_scara import link_inertia, lpv_rate_bounds, parameters
 
     a, b = link_inertia(1, np.pi / 2), link_inertia(1, 0.0) - link_inertia(1, np.pi / 2)
     assert link_inertia(1, 1.0) == pytest.approx(a + b * np.cos(1.0), rel=1e-12)
@@ -123,7 +123,7 @@ def test_rate_bound_closed_form():
 
 
 def test_theta2_motion_stays_in_the_box_within_the_rate():
-    from plants.bosch_scara import lpv_box, lpv_rate_bounds, lpv_theta2_trajectory
+    from robustctl_plants.bosch_scara import lpv_box, lpv_rate_bounds, lpv_theta2_trajectory
 
     t = np.linspace(0.0, 1.6, 161)
     p = lpv_theta2_trajectory(t, speed=2.0)
@@ -136,7 +136,7 @@ def test_theta2_motion_stays_in_the_box_within_the_rate():
 
 def test_rate_prose_has_no_nan():
     # the section's full-mode paragraph: settling times that are NaN read "not reached"
-    from plants.bosch_scara.sections.lpv import T_THETA2, _rate_numbers, _rate_prose
+    from robustctl_plants.bosch_scara.sections.lpv import T_THETA2, _rate_numbers, _rate_prose
 
     assert "quick mode" in _rate_prose(_rate_numbers({}))
     nums = {"rate_bounds": [0.388, 52.4], "rate_grid_points": 16, "rate_gamma": 13.2,

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from plants.bosch_scara.parameters import parameters
+from robustctl_plants.bosch_scara.parameters import parameters
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "models" / "bosch_scara.md"
 RTOL = 1e-3  # the document's four significant digits

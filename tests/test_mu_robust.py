@@ -107,9 +107,9 @@ def test_worst_case_gain_curve_closed_form():
 def test_scara_hinf_worst_case_pole():
     # Acceptance (issue 5): the worst-case real parameters scaled to the RS margin close the loop
     # with a pole on the imaginary axis (|Re| < 1e-6 |λ|) at the reported frequency.
-    from plants.bosch_scara.problems import robust_hinf_design, robust_problem
-    from plants.bosch_scara.sections.robust_hinf_mu import worst_case_pole
     from robustctl.lft import lft_lower
+    from robustctl_plants.bosch_scara.problems import robust_hinf_design, robust_problem
+    from robustctl_plants.bosch_scara.sections.robust_hinf_mu import worst_case_pole
 
     design, prob = robust_hinf_design(1), robust_problem(1)
     N = lft_lower(prob.P, design.K)

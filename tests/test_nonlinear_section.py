@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from plants.bosch_scara.report import SECTION_IDS
-from plants.bosch_scara.sections import nonlinear_control as sec
 from robustctl.nonlinear import inertial_parameters, regressor, sinusoid
 from robustctl.robot import presets
+from robustctl_plants.bosch_scara.report import SECTION_IDS
+from robustctl_plants.bosch_scara.sections import nonlinear_control as sec
 
 
 def test_section_is_registered():
@@ -32,7 +32,7 @@ def test_table_lists_every_run():
 
 
 def test_quick_mode_does_not_start_a_dk_design():
-    from plants.bosch_scara.designs import Designs
+    from robustctl_plants.bosch_scara.designs import Designs
 
     study = Designs()
     assert sec._cached_mu(study, quick=True) is None

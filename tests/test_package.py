@@ -55,3 +55,20 @@ def test_single_blas_thread_limits_and_restores():
         assert all(n == 1 for n in inside)
     after = [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
     assert after == before
+
+
+def test_pyproject_lists_every_package_folder():
+    """The wheel's package list (explicit, since plants/ installs as robustctl_plants) names
+    every folder of robustctl/ and plants/ that holds an ``__init__.py``, and nothing else."""
+    import tomllib
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    config = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]
+    assert config["package-dir"] == {"robustctl_plants": "plants"}
+    found = set()
+    for top, name in (("robustctl", "robustctl"), ("plants", "robustctl_plants")):
+        for init in (root / top).rglob("__init__.py"):
+            rel = init.parent.relative_to(root / top).parts
+            found.add(".".join((name, *rel)))
+    assert sorted(config["packages"]) == sorted(found)

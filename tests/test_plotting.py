@@ -231,7 +231,7 @@ def test_plotting_imports_no_other_helper_module_and_opens_no_pyplot_figure():
         "import io, sys\n"
         "from robustctl import plotting\n"
         "heavy = ('control', 'robustctl.mu', 'robustctl.dk', 'robustctl.hinf', 'robustctl.lpv',"
-        " 'robustctl.robot', 'plants')\n"
+        " 'robustctl.robot', 'robustctl_plants')\n"
         "print([m for m in heavy if m in sys.modules])\n"
         "import control, matplotlib.pyplot as plt\n"
         "plotting.bode(control.tf([1], [1, 1])).savefig(io.BytesIO(), format='png')\n"

@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from plants.bosch_scara.designs import thesis_reduced_controller
 from robustctl.errors import DimensionError
 from robustctl.reduction import (
     Reduction,
@@ -23,6 +22,7 @@ from robustctl.reduction import (
     hankel_singular_values,
 )
 from robustctl.testing import random_stable
+from robustctl_plants.bosch_scara.designs import thesis_reduced_controller
 
 # Accuracy of the bound checks. The bounds are tight (equality when k = n − 1), so a measured error
 # may sit on a bound up to rounding: AB13DD's relative tol 1e-10, plus the absolute rounding of
@@ -374,8 +374,8 @@ def test_result_is_frozen():
 def test_section_order_scan_picks_smallest_passing_order():
     # the SCARA order-reduction section's criterion on the robust H∞ controller of §4.6.2:
     # every order tried before the chosen one fails (unstable loop or RP peak > 1.02 × full)
-    from plants.bosch_scara.problems import robust_hinf_design, robust_problem
-    from plants.bosch_scara.sections import order_reduction as sec
+    from robustctl_plants.bosch_scara.problems import robust_hinf_design, robust_problem
+    from robustctl_plants.bosch_scara.sections import order_reduction as sec
 
     problem, K = robust_problem(1), robust_hinf_design(1).K
     omega = np.logspace(-3, 3, 30)

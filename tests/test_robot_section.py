@@ -7,9 +7,9 @@ import math
 
 import pytest
 
-from plants.bosch_scara.sections import robot_core
 from robustctl.report.section import SectionResult
 from robustctl.robot import presets
+from robustctl_plants.bosch_scara.sections import robot_core
 
 
 @pytest.fixture(scope="module")

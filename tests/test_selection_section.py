@@ -6,8 +6,8 @@ import json
 
 import pytest
 
-from plants.bosch_scara.report import REPORT
-from plants.bosch_scara.sections import selection
+from robustctl_plants.bosch_scara.report import REPORT
+from robustctl_plants.bosch_scara.sections import selection
 
 
 @pytest.fixture(scope="module")

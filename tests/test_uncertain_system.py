@@ -288,7 +288,7 @@ def test_scara_cascade_loop_as_in_matlab():
     digits and two exact routes agree to ~1e-16·1e9 = 1e-7 (python-control's own feedback is
     2e-7 from L/(1+L) on the same realization): checked against python-control's feedback at
     the nominal and at samples, 1e-6; the 1e-9 checks are the well-conditioned loops above."""
-    from plants.bosch_scara import uncertain_joint_model
+    from robustctl_plants.bosch_scara import uncertain_joint_model
 
     s = control.tf("s")
     P = uncertain_joint_model(1)[0, 0]

@@ -3,8 +3,8 @@
 The report sections compute their figures and tables from these; none holds a design another
 section needs.
 
-- H∞ (thesis §4.6.1–4.6.2): :func:`~plants.bosch_scara.problems.mixsyn_design` and
-  :func:`~plants.bosch_scara.problems.robust_hinf_design`, used as they are.
+- H∞ (thesis §4.6.1–4.6.2): :func:`~robustctl_plants.bosch_scara.problems.mixsyn_design` and
+  :func:`~robustctl_plants.bosch_scara.problems.robust_hinf_design`, used as they are.
 - μ (§4.6.3): :func:`mu_controller` (D-K iteration) → :class:`MuDesign`; :func:`perturbed_family`
   closes a controller's loop over the δ grid.
 - LPV (§4.6.6): :data:`LPV_WEIGHTS`, :func:`lpv_generalized_plant` of a joint model,
@@ -29,16 +29,6 @@ from typing import TYPE_CHECKING, TypeVar
 import control as ct
 import numpy as np
 
-from plants.bosch_scara import joint_model, lpv_joint_model
-from plants.bosch_scara.problems import (
-    ClosedLoops,
-    Design,
-    RobustProblem,
-    closed_loops,
-    mixsyn_design,
-    robust_hinf_design,
-    robust_problem,
-)
 from robustctl.dk import DKResult, musyn
 from robustctl.hinf import performance_weight
 from robustctl.lft import lft_lower
@@ -47,6 +37,16 @@ from robustctl.mu import RobustAnalysis, mussv, robust_analysis
 from robustctl.reduction import Reduction, hankel_norm_approx, hankel_singular_values
 from robustctl.selection import Task, circle_points
 from robustctl.stability import pole_stability, stability
+from robustctl_plants.bosch_scara import joint_model, lpv_joint_model
+from robustctl_plants.bosch_scara.problems import (
+    ClosedLoops,
+    Design,
+    RobustProblem,
+    closed_loops,
+    mixsyn_design,
+    robust_hinf_design,
+    robust_problem,
+)
 
 if TYPE_CHECKING:
     from robustctl.lpv import PolytopicSystem
@@ -285,7 +285,8 @@ def lpv_joint(q) -> ct.StateSpace:
 def lpv_box_plants(scale: float) -> tuple[PolytopicSystem, PolytopicSystem]:
     """(plant, generalized plant) polytopes on the box shrunk by ``scale`` about its centre.
 
-    ``scale = 1`` is the full box of :func:`~plants.bosch_scara.lpv_joint_model`; the vertex
+    ``scale = 1`` is the full box of :func:`~robustctl_plants.bosch_scara.lpv_joint_model`; the
+    vertex
     plants are :func:`lpv_joint` at the shrunk box's corners.
     """
     from robustctl.lpv import PolytopicSystem  # imports cvxpy: only when an LPV plant is asked for
@@ -302,7 +303,7 @@ def lpv_quadratic_gammas(overrides: Mapping[str, float] | None = None) -> dict[s
     """Quadratic LPV γ* of the §4.6.6 problem over the full parameter box and at its centre.
 
     The generalized plants are :func:`lpv_generalized_plant` of the vertices of
-    :func:`~plants.bosch_scara.lpv_joint_model` (``overrides``: fixed joint-model numbers
+    :func:`~robustctl_plants.bosch_scara.lpv_joint_model` (``overrides``: fixed joint-model numbers
     replaced) and of the frozen plant at the box centre; γ* by
     :func:`robustctl.lpv.lpv_gamma_opt` (one measurement, one control).
     """
@@ -555,13 +556,14 @@ class Designs:
         return self._kept[key]  # type: ignore[return-value]
 
     def mixsyn(self, design: int, *, overrides: Mapping[str, float] | None = None) -> Design:
-        """Thesis §4.6.1 design 1 or 2 (:func:`~plants.bosch_scara.problems.mixsyn_design`)."""
+        """Thesis §4.6.1 design 1 or 2
+        (:func:`~robustctl_plants.bosch_scara.problems.mixsyn_design`)."""
         key = ("mixsyn", design, _overrides_key(overrides))
         return self._once(key, lambda: mixsyn_design(design, overrides=overrides))
 
     def robust_hinf(self, *, overrides: Mapping[str, float] | None = None) -> Design:
         """The thesis's unscaled §4.6.2 H∞ design of joint 1
-        (:func:`~plants.bosch_scara.problems.robust_hinf_design`)."""
+        (:func:`~robustctl_plants.bosch_scara.problems.robust_hinf_design`)."""
         key = ("robust_hinf", _overrides_key(overrides))
         return self._once(key, lambda: robust_hinf_design(1, overrides=overrides))
 

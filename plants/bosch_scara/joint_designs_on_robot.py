@@ -1,7 +1,7 @@
 """The chapter-4 joint-1 controllers closed around the nonlinear Bosch SCARA (issue 17 point 5).
 
 Each controller ``u = K (r − θ_L1)`` of thesis §4.6 (H∞, μ, reduced μ, LPV) drives joint 1
-through its servo with armature and PI current loop (:func:`~plants.bosch_scara.servo.
+through its servo with armature and PI current loop (:func:`~robustctl_plants.bosch_scara.servo.
 current_loop_servos`, link friction F_vL1 of Table A.1 on the link), on the RNE model of the
 robot (:func:`robustctl.robot.presets.bosch_scara`), while joint 2 moves under a PD law (with the
 constant weight of joint 3 fed forward, i.e. PD-gravity: the SCARA's G(q) is constant):
@@ -12,7 +12,8 @@ arbitrarily fast p(t) (thesis §4.5); the thesis's test trajectory (Eq. 137, the
 p1 = 1/J_L at up to 100·h1 ≈ 2.1 s⁻¹, which is θ̇2 ≈ 34 rad/s at θ2 = π/2 (:func:`spiral_speed`),
 far beyond an arm, so the sweep here uses an arm-like speed and the spiral's only as a bound.
 
-The linear prediction is the same loop on :func:`~plants.bosch_scara.joint_model` frozen at
+The linear prediction is the same loop on :func:`~robustctl_plants.bosch_scara.joint_model` frozen
+at
 J_L1(θ2) for the θ2 at the start and the end of the sweep (:func:`robustctl.nonlinear.
 linear_prediction`), same reference (the unit step r = 1 rad the designs were judged on).
 """

@@ -122,7 +122,7 @@ def joint_model(
         Link viscous friction [N m s/rad] and shaft stiffness [N m/rad]; default nominal.
     overrides : mapping of str to float, optional
         Other model numbers replaced, e.g. ``{"Jm": 1.075e-4}`` (see
-        :func:`~plants.bosch_scara.parameters.parameters`); default: the tables.
+        :func:`~robustctl_plants.bosch_scara.parameters.parameters`); default: the tables.
 
     Returns
     -------
@@ -298,7 +298,8 @@ def lpv_rate_bounds(speed: float = JOINT2_SPEED_LIMIT) -> np.ndarray:
     """``(ν1, ν2)`` with ``|ṗ1| ≤ ν1``, ``|ṗ2| ≤ ν2`` for joint 1 when ``|θ̇2| ≤ speed``.
 
     ``ṗ1 = d(1/J_L)/dθ2 · θ̇2`` with ``J_L(θ2) = M11(0, θ2, 0)`` of the robot core
-    (:func:`~plants.bosch_scara.parameters.link_inertia`), differentiated by central differences
+    (:func:`~robustctl_plants.bosch_scara.parameters.link_inertia`), differentiated by central
+    differences
     over θ2 ∈ [0, π/2]; ``p2 = F_vL/J_L`` with F_vL constant during a motion, so
     ``|ṗ2| ≤ max F_vL · ν1``.
 

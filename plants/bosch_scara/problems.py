@@ -3,7 +3,7 @@
 * :func:`mixsyn_problem` — S/KS mixed sensitivity on the nominal joint model ``u -> θ_L`` with
   ``wP1`` (design 1) or ``wP2`` (design 2) and ``wu = 1``.
 * :func:`robust_problem` — the generalized plant of thesis Fig. 4.17 with the uncertainty
-  channels of :func:`~plants.bosch_scara.model.uncertain_joint_model`: inputs
+  channels of :func:`~robustctl_plants.bosch_scara.model.uncertain_joint_model`: inputs
   ``(u_Δ, r, d, u)``, outputs ``(y_Δ, e_p, e_u, y)``, ``e_p = Wp (r - θ_L)``, ``e_u = Wu u``,
   ``y = r - θ_L`` (one-degree-of-freedom controller ``u = K y``), ``d = τ_LD`` [N m].
 * :func:`mixsyn_design`, :func:`robust_hinf_design` — the controllers, analysed on the true plant.
@@ -141,7 +141,7 @@ def mixsyn_problem(design: int, *, joint: int = 1, integrator_shift: float = DEF
     """Generalized plant of §4.6.1 design 1 (``wP1``) or 2 (``wP2``), with ``wu = 1``.
 
     ``overrides`` replaces fixed joint-model numbers (e.g. ``{"Jm": 1.075e-4}``; see
-    :func:`~plants.bosch_scara.parameters.parameters`); default: the tables.
+    :func:`~robustctl_plants.bosch_scara.parameters.parameters`); default: the tables.
 
     Examples
     --------
@@ -258,7 +258,7 @@ def robust_problem(joint: int = 1, *, integrator_shift: float | None = None,
         (default): ``d = τ_LD`` excites the integrator, so A1–A4 hold as formulated.
     overrides : mapping of str to float, optional
         Fixed joint-model numbers replaced, e.g. ``{"Jm": 1.075e-4}`` (see
-        :func:`~plants.bosch_scara.parameters.parameters`); default: the tables.
+        :func:`~robustctl_plants.bosch_scara.parameters.parameters`); default: the tables.
 
     Returns
     -------

@@ -2,9 +2,11 @@
 
 Registered as ``bosch-scara`` in the entry-point group ``robustctl.reports``; build it with
 ``robustctl report bosch-scara [--quick]``. Each section is a module of
-:mod:`plants.bosch_scara.sections` with ``run(*, quick=False, verbose=False) -> SectionResult``;
+:mod:`robustctl_plants.bosch_scara.sections` with ``run(*, quick=False, verbose=False) ->
+SectionResult``;
 the modules are imported only when the report is built. Each build makes one
-:class:`plants.bosch_scara.designs.Designs` and hands it to the sections that take a ``context``,
+:class:`robustctl_plants.bosch_scara.designs.Designs` and hands it to the sections that take a
+``context``,
 so a design several sections use (the μ controller, the §4.6.2 H∞ controller) is computed once.
 """
 
@@ -47,7 +49,7 @@ thesis's model is not fully stated, so differences are expected and explained.
 REPORT = Report(
     name="bosch-scara",
     title="Bosch SCARA: robust and LPV joint control",
-    sections=[(sid, f"plants.bosch_scara.sections.{sid}:run") for sid in SECTION_IDS],
+    sections=[(sid, f"robustctl_plants.bosch_scara.sections.{sid}:run") for sid in SECTION_IDS],
     description=DESCRIPTION,
-    context="plants.bosch_scara.designs:Designs",
+    context="robustctl_plants.bosch_scara.designs:Designs",
 )

@@ -1,7 +1,8 @@
 """The Bosch SCARA joint servos (thesis Table A.1, A.3) as flexible actuators for simulation.
 
 :class:`robustctl.nonlinear.JointServo` holds the generic motor–gear–spring dynamics; this module
-fills it with the numbers of :func:`plants.bosch_scara.parameters` for joints 1 and 2 (the current
+fills it with the numbers of :func:`robustctl_plants.bosch_scara.parameters` for joints 1 and 2
+(the current
 loop is taken as ideal, so ``Km``, ``Rm``, ``Lm`` and the PI gains do not enter).
 :func:`current_loop_servos` keeps the armature and the PI current loop
 (:class:`robustctl.nonlinear.CurrentLoopServo`): the joint model of thesis §4.6 that the chapter-4

@@ -131,7 +131,7 @@ def _arrays(K: ct.StateSpace) -> tuple[np.ndarray, ...]:
 def margin_controllers(*, quick: bool, designs=None) -> dict[str, tuple[np.ndarray, ...]]:
     """``{"hinf": ..., "mu": ...}``: the §4.6.2 H∞ and §4.6.3 μ controllers as arrays.
 
-    ``designs`` (a :class:`~plants.bosch_scara.designs.Designs`) reuses a report build's μ
+    ``designs`` (a :class:`~robustctl_plants.bosch_scara.designs.Designs`) reuses a report build's μ
     controller; without it the controllers are designed here.
     """
     if designs is None:

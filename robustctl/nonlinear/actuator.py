@@ -125,7 +125,7 @@ class CurrentLoopServo:
         L_m di/dt = −R_m i − K_m θ̇_m + x_PI + K_p (u − i),   ẋ_PI = K_i (u − i)
 
     With the link ``J_L q̈ = τ_shaft − F_vL q̇ + τ_LD`` (J_L, F_vL from the robot and the
-    simulator's friction) these are the equations of ``plants.bosch_scara.joint_model``.
+    simulator's friction) these are the equations of ``robustctl_plants.bosch_scara.joint_model``.
 
     Parameters
     ----------

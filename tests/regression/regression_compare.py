@@ -135,7 +135,8 @@ def _never(path: str) -> bool:
 
 # --- discrete outcomes: the rule that chose them, checked on the new numbers -----------------
 
-RP_TOLERANCE = 0.02  # plants.bosch_scara.sections.order_reduction.RP_TOLERANCE (checked in tests)
+# robustctl_plants.bosch_scara.sections.order_reduction.RP_TOLERANCE (checked in tests)
+RP_TOLERANCE = 0.02
 BOX_SCALES = (0.5, 0.45, 0.4, 0.35, 0.3, 0.25)  # ...sections.lpv.SCALES (checked in tests)
 GAMMA_GROWTH = 1.25  # ...sections.lpv.GAMMA_GROWTH (checked in tests)
 

@@ -22,8 +22,8 @@ from regression_compare import (
     tolerance_of,
 )
 
-from plants.bosch_scara.report import REPORT
 from robustctl.report._common import comparison_record, to_jsonable
+from robustctl_plants.bosch_scara.report import REPORT
 
 REFERENCE = Path(__file__).with_name("reference_quick.json")
 
@@ -78,7 +78,7 @@ def test_spread_of_a_dependent_is_measured_only_where_the_choice_matches():
 def test_criteria_constants_are_the_sections_own():
     import regression_compare as rcmp
 
-    from plants.bosch_scara.sections import lpv, order_reduction
+    from robustctl_plants.bosch_scara.sections import lpv, order_reduction
 
     assert rcmp.RP_TOLERANCE == order_reduction.RP_TOLERANCE
     assert rcmp.BOX_SCALES == lpv.SCALES and rcmp.GAMMA_GROWTH == lpv.GAMMA_GROWTH
@@ -146,8 +146,8 @@ def test_a_changed_weight_fails_the_regression_on_a_copy(quick_report, monkeypat
     # Recompute one section with the mixed-sensitivity weight's peak bound M = 1.5 -> 1.6
     # (wP1 = (s/M + ωB)/(s + ωB A), thesis §4.6.1) and put it into a copy of this session's
     # results: the comparison with the reference must fail, in that section only.
-    from plants.bosch_scara import problems
-    from plants.bosch_scara.sections import nominal_mixsyn
+    from robustctl_plants.bosch_scara import problems
+    from robustctl_plants.bosch_scara.sections import nominal_mixsyn
 
     monkeypatch.setattr(problems, "M_S", 1.6)
     changed = nominal_mixsyn.run(quick=True, verbose=False)

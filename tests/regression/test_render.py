@@ -10,9 +10,9 @@ from pathlib import Path
 
 from PIL import Image
 
-from plants.bosch_scara.report import REPORT
 from robustctl import cli
 from robustctl.report.builder import REPORT_MARKER, Report
+from robustctl_plants.bosch_scara.report import REPORT
 
 REQUIRED_VERSIONS = ("robustctl", "control", "slycot", "cvxpy", "clarabel", "numpy", "scipy")
 
@@ -94,7 +94,8 @@ def test_results_json_schema(quick_report):
         assert section["wall_time_s"] >= 0.0
         for c in section["comparisons"]:
             assert set(c) == {"quantity", "ours", "reference", "unit", "note", "source",
-                              "difference"}
+                              "difference", "tolerance", "verdict"}
+            assert c["verdict"] in ("meets", "misses", "n.a.")
             if c["difference"] is not None and abs(c["difference"]) > 0.05:
                 assert c["note"].strip(), f"{sid}: {c['quantity']} differs without a note"
 

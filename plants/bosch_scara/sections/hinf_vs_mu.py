@@ -1,8 +1,9 @@
 """Study section ``hinf_vs_mu``: H∞ and μ controller of joint 1 side by side (thesis §4.6.4).
 
-The H∞ controller of thesis §4.6.2 (:func:`plants.bosch_scara.problems.robust_hinf_design`, the
+The H∞ controller of thesis §4.6.2
+(:func:`robustctl_plants.bosch_scara.problems.robust_hinf_design`, the
 thesis's unscaled formulation) and the D-K μ controller of §4.6.3
-(:func:`plants.bosch_scara.designs.mu_controller`) on the same generalized plant:
+(:func:`robustctl_plants.bosch_scara.designs.mu_controller`) on the same generalized plant:
 controller and closed-loop frequency responses, robust stability, nominal and robust performance
 (mixed μ), the worst-case performance as the uncertainty grows, and time responses (thesis
 Figs. 4.33–4.38).
@@ -13,14 +14,19 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from plants.bosch_scara.designs import Designs, MuDesign, degradation_options, perturbed_family
-from plants.bosch_scara.problems import Design, delta_grid_points
-from plants.bosch_scara.sections import reproduce
 from robustctl.metrics import step_metrics
 from robustctl.mu import RobustAnalysis, robust_analysis, worst_case_gain_curve
 from robustctl.plotting import bode, mu_plot, step_family
 from robustctl.report import section_link
 from robustctl.report.section import Comparison, SectionResult, section_logger
+from robustctl_plants.bosch_scara.designs import (
+    Designs,
+    MuDesign,
+    degradation_options,
+    perturbed_family,
+)
+from robustctl_plants.bosch_scara.problems import Design, delta_grid_points
+from robustctl_plants.bosch_scara.sections import reproduce
 
 __all__ = ["THESIS", "run"]
 
@@ -245,7 +251,8 @@ def run(
 ) -> SectionResult:
     """Compare the H∞ and μ controllers of joint 1 (thesis Figs. 4.33–4.38).
 
-    ``context``: the build's :class:`~plants.bosch_scara.designs.Designs` (default: a new one).
+    ``context``: the build's :class:`~robustctl_plants.bosch_scara.designs.Designs` (default: a new
+    one).
     """
     study = Designs() if context is None else context
     mu = study.mu(quick=quick, verbose=verbose)

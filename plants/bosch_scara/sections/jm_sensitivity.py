@@ -26,26 +26,26 @@ import control as ct
 import numpy as np
 from matplotlib.figure import Figure
 
-from plants.bosch_scara import joint_model, parameters
-from plants.bosch_scara.designs import JM_CASES as CASES
-from plants.bosch_scara.designs import (
+from robustctl.dk import musyn
+from robustctl.mu import robust_analysis
+from robustctl.plotting import bode, mu_plot, weight_vs_sensitivity
+from robustctl.report import section_link
+from robustctl.report.section import Comparison, SectionResult, section_logger
+from robustctl_plants.bosch_scara import joint_model, parameters
+from robustctl_plants.bosch_scara.designs import JM_CASES as CASES
+from robustctl_plants.bosch_scara.designs import (
     JM_CORRECTED,
     JM_PRINTED,
     Designs,
     jm_settings,
     lpv_quadratic_gammas,
 )
-from plants.bosch_scara.problems import (
+from robustctl_plants.bosch_scara.problems import (
     mixsyn_weight,
     robust_problem,
     robust_weights,
 )
-from plants.bosch_scara.sections import reproduce
-from robustctl.dk import musyn
-from robustctl.mu import robust_analysis
-from robustctl.plotting import bode, mu_plot, weight_vs_sensitivity
-from robustctl.report import section_link
-from robustctl.report.section import Comparison, SectionResult, section_logger
+from robustctl_plants.bosch_scara.sections import reproduce
 
 __all__ = ["CASES", "JM_CORRECTED", "JM_PRINTED", "THESIS", "case_numbers", "run"]
 
@@ -183,7 +183,7 @@ def case_numbers(
     """Every number of one case (``"printed"`` or ``"suspected"``) and the objects to plot.
 
     The H∞ designs come from ``study`` (default: a new
-    :class:`~plants.bosch_scara.designs.Designs`), so the printed case reuses the other
+    :class:`~robustctl_plants.bosch_scara.designs.Designs`), so the printed case reuses the other
     sections' designs within a build.
     """
     overrides, cfg = CASES[case], jm_settings(quick)
@@ -404,7 +404,8 @@ def run(
 ) -> SectionResult:
     """Recompute the study's key numbers with Jm1 = 1.075e-4 beside the printed 1.075e-2.
 
-    ``context``: the build's :class:`~plants.bosch_scara.designs.Designs` (default: a new one).
+    ``context``: the build's :class:`~robustctl_plants.bosch_scara.designs.Designs` (default: a new
+    one).
     """
     t0 = time.perf_counter()
     study = Designs() if context is None else context

@@ -26,19 +26,6 @@ import control as ct
 import numpy as np
 from matplotlib.figure import Figure
 
-from plants.bosch_scara import (
-    lpv_joint_model,
-    lpv_prefilter,
-    lpv_rate_bounds,
-    lpv_theta2_trajectory,
-)
-from plants.bosch_scara.designs import (
-    lpv_box_plants,
-    lpv_frozen_optima,
-    lpv_generalized_plant,
-    lpv_joint,
-    lpv_spiral,
-)
 from robustctl.errors import InfeasibleError, RobustCtlError, SolverError
 from robustctl.hinf import hinfsyn
 from robustctl.lft import lft_lower
@@ -55,6 +42,19 @@ from robustctl.lpv.synthesis import lpv_gamma_opt
 from robustctl.norms import hinf_norm
 from robustctl.plotting import lpv_trajectory, step_family
 from robustctl.report.section import Comparison, SectionResult, section_logger
+from robustctl_plants.bosch_scara import (
+    lpv_joint_model,
+    lpv_prefilter,
+    lpv_rate_bounds,
+    lpv_theta2_trajectory,
+)
+from robustctl_plants.bosch_scara.designs import (
+    lpv_box_plants,
+    lpv_frozen_optima,
+    lpv_generalized_plant,
+    lpv_joint,
+    lpv_spiral,
+)
 
 __all__ = ["run"]
 

@@ -1,17 +1,20 @@
 """Study section ``mu_synthesis``: the joint-1 μ controller by D-K iteration (thesis §4.6.3).
 
-The generalized plant of thesis Fig. 4.17 (:func:`plants.bosch_scara.problems.robust_problem`:
+The generalized plant of thesis Fig. 4.17
+(:func:`robustctl_plants.bosch_scara.problems.robust_problem`:
 real δ_J on 1/J_L and δ_F on F_vL, ``Wp = 0.95 (s² + 1.8 s + 10)/(s² + 8 s + 0.01)``,
 ``Wu = 1e-2``) goes through :func:`robustctl.musyn`: H∞ start, then complex D-K steps (the real
 blocks treated as complex for the D-scales, as MATLAB's ``dksyn``) with every iterate analysed by
 the mixed (real) μ bounds; the controller with the smallest peak mixed-μ upper bound is kept.
 Figures follow thesis Figs. 4.24–4.32. The design is
-:func:`plants.bosch_scara.designs.mu_controller`, taken from the build's
-:class:`~plants.bosch_scara.designs.Designs`: the H∞ vs μ and order-reduction sections analyse
+:func:`robustctl_plants.bosch_scara.designs.mu_controller`, taken from the build's
+:class:`~robustctl_plants.bosch_scara.designs.Designs`: the H∞ vs μ and order-reduction sections
+analyse
 the same controller.
 
 Beside it, the full report runs D,G-K (mixed-μ synthesis, ``musyn(method="dgk")``, Young 1996)
-on the same problem and grid (:func:`plants.bosch_scara.designs.dgk_controller`): its iteration
+on the same problem and grid (:func:`robustctl_plants.bosch_scara.designs.dgk_controller`): its
+iteration
 table, μ plot and μ_RP are reported next to complex D-K's; the complex D-K controller stays the
 section's μ controller (the one the other sections analyse). Quick builds skip D,G-K (each of its
 K steps costs 20–60 s on this grid).
@@ -22,14 +25,14 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
-from plants.bosch_scara.designs import Designs, DGKDesign, MuDesign, perturbed_family
-from plants.bosch_scara.problems import delta_grid_points
-from plants.bosch_scara.sections import reproduce
 from robustctl.dk import DKResult
 from robustctl.lft import lft_lower
 from robustctl.mu import RobustAnalysis, mussv
 from robustctl.plotting import dk_history, family_bode, mu_plot, step_family, weight_vs_sensitivity
 from robustctl.report.section import Comparison, SectionResult, section_logger
+from robustctl_plants.bosch_scara.designs import Designs, DGKDesign, MuDesign, perturbed_family
+from robustctl_plants.bosch_scara.problems import delta_grid_points
+from robustctl_plants.bosch_scara.sections import reproduce
 
 __all__ = ["THESIS", "run"]
 
@@ -390,7 +393,8 @@ def run(
 ) -> SectionResult:
     """μ-synthesis of the joint-1 controller, its RS/NP/RP and its perturbed responses.
 
-    ``context``: the build's :class:`~plants.bosch_scara.designs.Designs` (default: a new one).
+    ``context``: the build's :class:`~robustctl_plants.bosch_scara.designs.Designs` (default: a new
+    one).
     """
     study = Designs() if context is None else context
     design = study.mu(quick=quick, verbose=verbose)

@@ -12,17 +12,17 @@ import control as ct
 import numpy as np
 from matplotlib.figure import Figure
 
-from plants.bosch_scara.designs import Designs
-from plants.bosch_scara.problems import (
+from robustctl.errors import AssumptionError
+from robustctl.hinf import augw, hinfsyn
+from robustctl.report.section import Comparison, SectionResult, section_logger
+from robustctl_plants.bosch_scara.designs import Designs
+from robustctl_plants.bosch_scara.problems import (
     DEFAULT_SHIFT,
     Design,
     mixsyn_problem,
     mixsyn_weight,
 )
-from plants.bosch_scara.sections import reproduce
-from robustctl.errors import AssumptionError
-from robustctl.hinf import augw, hinfsyn
-from robustctl.report.section import Comparison, SectionResult, section_logger
+from robustctl_plants.bosch_scara.sections import reproduce
 
 __all__ = ["THESIS", "run"]
 
@@ -186,7 +186,8 @@ def run(
 ) -> SectionResult:
     """Designs 1 and 2 of thesis §4.6.1, analysed on the true joint-1 plant.
 
-    ``context``: the build's :class:`~plants.bosch_scara.designs.Designs` (default: a new one).
+    ``context``: the build's :class:`~robustctl_plants.bosch_scara.designs.Designs` (default: a new
+    one).
     """
     study = Designs() if context is None else context
     a4 = _a4_failure()

@@ -8,7 +8,8 @@ planar RR/RT arms and the SCARA (RRT) of :mod:`robustctl.robot.presets`, simulat
 :func:`robustctl.nonlinear.simulate`. The plants carry a 10 % mass error against the controllers'
 models wherever the law claims robustness or adaptation. Last, the chapter-4 joint-1 controllers
 (H∞, μ, reduced μ, LPV) closed around the nonlinear Bosch SCARA with the joint-1 servo while
-joint 2 sweeps [0, π/2] (:mod:`plants.bosch_scara.joint_designs_on_robot`), beside their linear
+joint 2 sweeps [0, π/2] (:mod:`robustctl_plants.bosch_scara.joint_designs_on_robot`), beside their
+linear
 predictions.
 """
 
@@ -324,7 +325,8 @@ def run(*, quick: bool = False, verbose: bool = False,
         context: Designs | None = None) -> SectionResult:
     """Run the chapter-5 experiments (quick: 0.3 s runs, loose tolerances, no sgn run).
 
-    ``context``: the build's :class:`~plants.bosch_scara.designs.Designs` (default: a new one),
+    ``context``: the build's :class:`~robustctl_plants.bosch_scara.designs.Designs` (default: a new
+    one),
     whose H∞ and μ controllers the chapter-4 experiment closes around the robot.
     """
     t0 = time.perf_counter()

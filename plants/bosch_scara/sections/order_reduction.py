@@ -15,17 +15,6 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
-from plants.bosch_scara.designs import (
-    RP_TOLERANCE,
-    Candidate,
-    Designs,
-    closed_loop_stable,
-    rp_peak,
-    thesis_reduced_controller,
-)
-from plants.bosch_scara.designs import scan_orders as scan
-from plants.bosch_scara.problems import closed_loops
-from plants.bosch_scara.sections import reproduce
 from robustctl.metrics import loop_metrics
 from robustctl.mu import robust_analysis
 from robustctl.plotting import bode, hsv_plot, mu_plot, step_family
@@ -36,6 +25,17 @@ from robustctl.reduction import (
 )
 from robustctl.report import section_link
 from robustctl.report.section import Comparison, SectionResult, section_logger
+from robustctl_plants.bosch_scara.designs import (
+    RP_TOLERANCE,
+    Candidate,
+    Designs,
+    closed_loop_stable,
+    rp_peak,
+    thesis_reduced_controller,
+)
+from robustctl_plants.bosch_scara.designs import scan_orders as scan
+from robustctl_plants.bosch_scara.problems import closed_loops
+from robustctl_plants.bosch_scara.sections import reproduce
 
 __all__ = ["RP_TOLERANCE", "Candidate", "rp_peak", "run", "scan_orders"]
 
@@ -65,7 +65,7 @@ _log = section_logger("order_reduction")
 def scan_orders(
     problem, K: ct.StateSpace, omega: np.ndarray, rp_full: float, *, verbose: bool = False
 ) -> list[Candidate]:
-    """:func:`plants.bosch_scara.designs.scan_orders`, logging each order tried."""
+    """:func:`robustctl_plants.bosch_scara.designs.scan_orders`, logging each order tried."""
     return scan(problem, K, omega, rp_full, log=lambda msg: _log(verbose, msg))
 
 
@@ -190,7 +190,8 @@ def run(
 ) -> SectionResult:
     """Reduce the joint-1 μ controller and re-analyse the closed loop (thesis §4.6.5).
 
-    ``context``: the build's :class:`~plants.bosch_scara.designs.Designs` (default: a new one).
+    ``context``: the build's :class:`~robustctl_plants.bosch_scara.designs.Designs` (default: a new
+    one).
     """
     # the D-K design of section mu_synthesis, analysed there on its own frequency grid
     study = Designs() if context is None else context

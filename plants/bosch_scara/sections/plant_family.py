@@ -14,11 +14,16 @@ import control
 import numpy as np
 from matplotlib.figure import Figure
 
-from plants.bosch_scara import joint_model, parameters, torsional_mode, uncertain_joint_model
-from plants.bosch_scara.problems import delta_grid_points
-from plants.bosch_scara.sections import reproduce
 from robustctl.plotting import family_bode
 from robustctl.report.section import Comparison, SectionResult, section_logger
+from robustctl_plants.bosch_scara import (
+    joint_model,
+    parameters,
+    torsional_mode,
+    uncertain_joint_model,
+)
+from robustctl_plants.bosch_scara.problems import delta_grid_points
+from robustctl_plants.bosch_scara.sections import reproduce
 
 __all__ = ["run"]
 

@@ -15,11 +15,11 @@ from dataclasses import replace
 import numpy as np
 from matplotlib.figure import Figure
 
-from plants.bosch_scara.designs import robot_core_grids
-from plants.bosch_scara.sections import reproduce
 from robustctl.plotting import inertia_variation, manipulability_map
 from robustctl.report.section import Comparison, SectionResult, section_logger
 from robustctl.robot import Robot, presets, workspace
+from robustctl_plants.bosch_scara.designs import robot_core_grids
+from robustctl_plants.bosch_scara.sections import reproduce
 
 __all__ = ["run"]
 

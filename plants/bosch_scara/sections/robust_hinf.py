@@ -14,21 +14,21 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
-from plants.bosch_scara.designs import Designs
-from plants.bosch_scara.problems import (
-    Design,
-    best_constant_scaling,
-    closed_loops,
-    robust_hinf_design,
-    robust_problem,
-)
-from plants.bosch_scara.sections import reproduce
 from robustctl.metrics import loop_metrics, step_metrics
 from robustctl.norms import hinf_norm
 from robustctl.plotting import family_bode, sigma, step_family, weight_vs_sensitivity
 from robustctl.report import section_link
 from robustctl.report.section import Comparison, SectionResult, section_logger
 from robustctl.stability import stability
+from robustctl_plants.bosch_scara.designs import Designs
+from robustctl_plants.bosch_scara.problems import (
+    Design,
+    best_constant_scaling,
+    closed_loops,
+    robust_hinf_design,
+    robust_problem,
+)
+from robustctl_plants.bosch_scara.sections import reproduce
 
 __all__ = ["THESIS", "run"]
 
@@ -228,7 +228,8 @@ def run(
 ) -> SectionResult:
     """The §4.6.2 H∞ designs, their closed-loop norms, and the perturbed closed-loop families.
 
-    ``context``: the build's :class:`~plants.bosch_scara.designs.Designs` (default: a new one).
+    ``context``: the build's :class:`~robustctl_plants.bosch_scara.designs.Designs` (default: a new
+    one).
     """
     study = Designs() if context is None else context
     plain = study.robust_hinf()

@@ -1,6 +1,7 @@
 """Study section ``robust_hinf_mu``: μ-analysis of the §4.6.2 H∞ design of joint 1.
 
-The H∞ controller of :func:`plants.bosch_scara.problems.robust_hinf_design` (generalized plant of
+The H∞ controller of :func:`robustctl_plants.bosch_scara.problems.robust_hinf_design` (generalized
+plant of
 thesis Fig. 4.17, real δ_J on 1/J_L and δ_F on F_vL) closes ``N = F_l(P, K)``; the section computes
 the mixed real/complex μ bounds of robust stability (μ_Δ(N11)), nominal performance (σ̄(N22)) and
 robust performance (μ_Δe(N), Δe = diag(δ_J, δ_F, Δp) with Δp 2 × 2 for w = (r, d) and
@@ -20,12 +21,12 @@ import control as ct
 import numpy as np
 from matplotlib.figure import Figure
 
-from plants.bosch_scara.designs import Designs, robust_hinf_mu_grids
-from plants.bosch_scara.problems import robust_problem
-from plants.bosch_scara.sections import reproduce
 from robustctl.mu import robust_analysis, worst_case_gain_curve
 from robustctl.plotting import mu_plot
 from robustctl.report.section import Comparison, SectionResult, section_logger
+from robustctl_plants.bosch_scara.designs import Designs, robust_hinf_mu_grids
+from robustctl_plants.bosch_scara.problems import robust_problem
+from robustctl_plants.bosch_scara.sections import reproduce
 
 __all__ = ["THESIS", "closed_loop_poles_at", "run"]
 
@@ -195,7 +196,8 @@ def run(
 ) -> SectionResult:
     """RS/NP/RP μ-analysis of the robust H∞ design, worst case and performance degradation.
 
-    ``context``: the build's :class:`~plants.bosch_scara.designs.Designs` (default: a new one).
+    ``context``: the build's :class:`~robustctl_plants.bosch_scara.designs.Designs` (default: a new
+    one).
     """
     study = Designs() if context is None else context
     t0 = time.perf_counter()

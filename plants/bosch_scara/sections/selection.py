@@ -18,8 +18,6 @@ import time
 import numpy as np
 from matplotlib.figure import Figure
 
-from plants.bosch_scara.designs import line_task, selection_options, two_circles_task
-from plants.bosch_scara.sections import reproduce
 from robustctl.path_simulation import simulation_verifier
 from robustctl.report.section import Comparison, SectionResult, section_logger
 from robustctl.robot import workspace
@@ -33,6 +31,8 @@ from robustctl.selection import (
     solve_path,
     verify_control,
 )
+from robustctl_plants.bosch_scara.designs import line_task, selection_options, two_circles_task
+from robustctl_plants.bosch_scara.sections import reproduce
 
 __all__ = ["line_task", "run", "two_circles_task"]
 
