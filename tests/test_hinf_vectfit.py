@@ -26,7 +26,9 @@ def _response(sys, omega):
 def test_a_rational_matrix_is_recovered_with_its_poles():
     fit = vector_fit(OMEGA, _response(G, OMEGA), order=4)
     assert fit.error < 1e-9
-    np.testing.assert_allclose(sorted(fit.poles, key=lambda p: (p.real, p.imag)),
+    # real poles first (their imaginary part is exactly 0), then the pair: an order that
+    # rounding in the real parts cannot change
+    np.testing.assert_allclose(sorted(fit.poles, key=lambda p: (abs(p.imag) > 0, p.real)),
                                [-4.0, -1.0, -1.0 + 3.0j], rtol=1e-7)
     w = np.logspace(-3, 4, 37)  # off the fitting grid
     np.testing.assert_allclose(_response(fit.sys, w), _response(G, w), rtol=1e-7, atol=1e-9)

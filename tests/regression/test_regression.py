@@ -85,8 +85,11 @@ def test_criteria_constants_are_the_sections_own():
     import inspect
 
     from robustctl.lpv import lpv_hinfsyn
+    from robustctl.lpv.synthesis import _QUADRATIC_BACKOFF
 
-    default = inspect.signature(lpv_hinfsyn).parameters["backoff"].default
+    # backoff=None means the quadratic design's default
+    assert inspect.signature(lpv_hinfsyn).parameters["backoff"].default is None
+    default = _QUADRATIC_BACKOFF
     assert rcmp.LPV_BACKOFF_LADDER[:3] == (default, 4 * default, 16 * default)
 
 
