@@ -115,6 +115,15 @@ def _recorder(calls: list):
     return record
 
 
+def _both_stop(name: str, section_run, tmp_path, monkeypatch) -> None:
+    """Run script ``name`` in quick mode, then the section, each up to its first costly call."""
+    monkeypatch.setattr(sys, "argv", [f"{name}.py", "--quick", "--out", str(tmp_path)])
+    with pytest.raises(_Called):
+        runpy.run_path(str(REPORTS / f"{name}.py"), run_name="__main__")
+    with pytest.raises(_Called):
+        section_run(quick=True, verbose=False)
+
+
 def _same_plant(a, b) -> None:
     assert (a.nmeas, a.ncon, a.blocks, a.perf_shape) == (b.nmeas, b.ncon, b.blocks, b.perf_shape)
     for x, y in zip((a.P.A, a.P.B, a.P.C, a.P.D), (b.P.A, b.P.B, b.P.C, b.P.D), strict=True):
@@ -166,11 +175,7 @@ def test_robust_hinf_mu_script_analyses_the_section_loop(tmp_path, monkeypatch, 
     script, section = [], []
     monkeypatch.setattr(rc, "robust_analysis", _recorder(script))
     monkeypatch.setattr(robust_hinf_mu, "robust_analysis", _recorder(section))
-    monkeypatch.setattr(sys, "argv", ["robust_hinf_mu.py", "--quick", "--out", str(tmp_path)])
-    with pytest.raises(_Called):
-        runpy.run_path(str(REPORTS / "robust_hinf_mu.py"), run_name="__main__")
-    with pytest.raises(_Called):
-        robust_hinf_mu.run(quick=True, verbose=False)
+    _both_stop("robust_hinf_mu", robust_hinf_mu.run, tmp_path, monkeypatch)
     (n_script, a_script, k_script), (n_section, a_section, k_section) = script[0], section[0]
     _same_plant(n_script, n_section)  # N = F_l(P, K): same plant, same controller
     assert a_script == a_section == ()
@@ -213,11 +218,7 @@ def test_jm_sensitivity_script_analyses_the_sections_loop(tmp_path, monkeypatch,
     script, section = [], []
     monkeypatch.setattr(rc, "robust_analysis", _recorder(script))
     monkeypatch.setattr(jm_sensitivity, "robust_analysis", _recorder(section))
-    monkeypatch.setattr(sys, "argv", ["jm_sensitivity.py", "--quick", "--out", str(tmp_path)])
-    with pytest.raises(_Called):
-        runpy.run_path(str(REPORTS / "jm_sensitivity.py"), run_name="__main__")
-    with pytest.raises(_Called):
-        jm_sensitivity.run(quick=True, verbose=False)
+    _both_stop("jm_sensitivity", jm_sensitivity.run, tmp_path, monkeypatch)
     (n_script, _, k_script), (n_section, _, k_section) = script[0], section[0]
     _same_plant(n_script, n_section)  # the printed case's robust H∞ loop
     assert k_script.pop("uncertain").names == k_section.pop("uncertain").names
@@ -235,11 +236,7 @@ def test_lpv_script_designs_on_the_sections_box(tmp_path, monkeypatch, capsys):
     for module, calls in ((lpv, script), (section, design)):
         monkeypatch.setattr(module, "lpv_gamma_opt", lambda *a, **k: 1.0)
         monkeypatch.setattr(module, "lpv_hinfsyn", _recorder(calls))
-    monkeypatch.setattr(sys, "argv", ["lpv.py", "--quick", "--out", str(tmp_path)])
-    with pytest.raises(_Called):
-        runpy.run_path(str(REPORTS / "lpv.py"), run_name="__main__")
-    with pytest.raises(_Called):
-        section.run(quick=True, verbose=False)
+    _both_stop("lpv", section.run, tmp_path, monkeypatch)
     (g_script, a_script, _), (g_section, a_section, _) = script[0], design[0]
     assert a_script == a_section == (1, 1)
     np.testing.assert_array_equal(g_script.params, g_section.params)
@@ -254,11 +251,7 @@ def test_nonlinear_script_simulates_as_the_section(tmp_path, monkeypatch, capsys
     script, design = [], []
     monkeypatch.setattr(rc, "simulate", _recorder(script))
     monkeypatch.setattr(section, "simulate", _recorder(design))
-    monkeypatch.setattr(sys, "argv", ["nonlinear_control.py", "--quick", "--out", str(tmp_path)])
-    with pytest.raises(_Called):
-        runpy.run_path(str(REPORTS / "nonlinear_control.py"), run_name="__main__")
-    with pytest.raises(_Called):
-        section.run(quick=True, verbose=False)
+    _both_stop("nonlinear_control", section.run, tmp_path, monkeypatch)
     (rob_s, a_s, k_s), (rob_d, a_d, k_d) = script[0], design[0]  # PD-gravity on the RR arm
     assert rob_s.name == rob_d.name and rob_s.n == rob_d.n == 2
     law_s, ref_s, span_s = a_s
@@ -278,11 +271,7 @@ def test_selection_script_ranks_the_sections_candidates(tmp_path, monkeypatch, c
     script, design = [], []
     monkeypatch.setattr(rc, "select_configuration", _recorder(script))
     monkeypatch.setattr(section, "select_configuration", _recorder(design))
-    monkeypatch.setattr(sys, "argv", ["selection.py", "--quick", "--out", str(tmp_path)])
-    with pytest.raises(_Called):
-        runpy.run_path(str(REPORTS / "selection.py"), run_name="__main__")
-    with pytest.raises(_Called):
-        section.run(quick=True, verbose=False)
+    _both_stop("selection", section.run, tmp_path, monkeypatch)
     (task_s, (cands_s,), _), (task_d, (cands_d,), _) = script[0], design[0]
     assert task_s.name == task_d.name == "two_circles"
     np.testing.assert_array_equal(task_s.points, task_d.points)
