@@ -17,11 +17,11 @@ from __future__ import annotations
 
 import math
 import sys
-import time
 
 import control as ct
 import numpy as np
 from threadpoolctl import threadpool_limits
+from timing import best_time as best_of
 
 from robustctl import augw, balanced_truncation, hinf_norm, hinfsyn, makeweight
 from robustctl.frequency import response_stack
@@ -32,12 +32,7 @@ T = 0.01
 
 
 def best_time(func, repeat: int = 5) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        func()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+    return best_of(func, repeat)
 
 
 def sb10dd_bisection(P: ct.StateSpace, lo: float, hi: float, rtol: float = 1e-4) -> float:

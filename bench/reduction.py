@@ -11,11 +11,11 @@ responses, poles and the Hankel singular values of the reduced models.
 from __future__ import annotations
 
 import sys
-import time
 
 import control as ct
 import numpy as np
 from threadpoolctl import threadpool_limits
+from timing import best_time as best_of
 
 from robustctl.reduction import balanced_truncation, hankel_norm_approx, hankel_singular_values
 from robustctl.testing import random_stable
@@ -32,12 +32,7 @@ def with_unstable(rng: np.random.Generator, G: ct.StateSpace) -> ct.StateSpace:
 
 
 def best_time(func, repeat: int = 7) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        func()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+    return best_of(func, repeat)
 
 
 def freqresp(sys: ct.StateSpace) -> np.ndarray:
