@@ -139,25 +139,26 @@ def _mimo_weight(G, Gd, fit_tol: float, max_order: int, verbose: bool):
                              f"{Gd.noutputs}×{Gd.ninputs}")
     _right_half_plane_zeros(G, "G")
     k = _origin_poles(Gd) if siso_target else 0
-    gd0 = ct.tf(Gd) * ct.tf([1.0, 0.0], [1.0]) ** k if k else Gd
+    gd0 = ct.ss(ct.tf(Gd) * ct.tf([1.0, 0.0], [1.0]) ** k if k else Gd)
     if not siso_target and np.any(np.abs(ct.poles(ct.ss(Gd))) <= 1e-9):
         raise AssumptionError(
             "loopsyn: a MIMO target with poles at s = 0 is not fitted; give Gd as a SISO "
             "shape (it is applied to every loop) or move its integrators off the origin",
             assumption="fitable target")
-    mags = [abs(x) for x in (*ct.poles(G), *ct.zeros(G), *ct.poles(ct.ss(gd0)),
-                             *ct.zeros(ct.ss(gd0)))]
+    mags = [abs(x) for x in (*ct.poles(G), *ct.zeros(G), *ct.poles(gd0),
+                             *ct.zeros(gd0))]
     omega = log_grid(mags, margin=2.0, per_decade=25, min_points=60, tiny=1e-9)
+
+    def target(w):  # Gd(jω) without its integrators, p × p (a SISO target on every loop)
+        T = system_response(gd0, w)
+        return T[:, :1, :1] * np.eye(p) if siso_target else T
+
     Gf = system_response(G, omega)
-    Tf = system_response(ct.ss(gd0), omega)
-    if siso_target:
-        Tf = Tf[:, :1, :1] * np.eye(p)
+    Tf = target(omega)
     V = np.linalg.solve(Gf, Tf)
     # properness: ‖G⁻¹Gd‖ must not grow like a positive power of ω above the fitting band
     top = np.array([omega[-1], 1e3 * omega[-1]])
-    Vhi = np.linalg.solve(system_response(G, top), system_response(ct.ss(gd0), top)
-                          if not siso_target else
-                          system_response(ct.ss(gd0), top)[:, :1, :1] * np.eye(p))
+    Vhi = np.linalg.solve(system_response(G, top), target(top))
     growth = np.linalg.norm(Vhi[1], 2) / max(np.linalg.norm(Vhi[0], 2), 1e-300)
     if growth > 10.0:
         raise AssumptionError(
