@@ -9,6 +9,7 @@ define them. Exit codes: 0 done, 2 usage error (unknown report, bad option), 1 f
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 from collections.abc import Callable, Iterator, Sequence
@@ -65,6 +66,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--section", action="append", metavar="ID", dest="sections",
         help="build only this section (repeatable or comma-separated; see `robustctl list`)",
     )
+    report.add_argument(
+        "--jobs", type=_jobs, metavar="N", default=None,
+        help="worker processes for the report's independent groups of sections (default: the "
+        "number of CPUs this process may use; 1: everything in this process)",
+    )
     commands.add_parser("list", help="list the available reports")
     from ._cli_sweep import add_parser
 
@@ -117,6 +123,24 @@ def _terminate_as_interrupt() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
 
 
+def _jobs(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return value
+
+
+def default_jobs() -> int:
+    """Worker processes of ``robustctl report`` by default: the CPUs this process may use."""
+    try:
+        return max(len(os.sched_getaffinity(0)), 1)
+    except AttributeError:  # not on Linux
+        return max(os.cpu_count() or 1, 1)
+
+
 def _section_names(values: Sequence[str]) -> list[str]:
     """``--section a,b --section c`` -> ``["a", "b", "c"]`` (blanks ignored)."""
     return [name.strip() for value in values for name in value.split(",") if name.strip()]
@@ -138,7 +162,8 @@ def _report(args: argparse.Namespace, reports: dict[str, Callable[[], object]]) 
                 print(f"robustctl: error: --{exc}", file=sys.stderr)
                 return EXIT_USAGE
         with _terminate_as_interrupt():
-            report.build(out, quick=args.quick, force=args.force, verbose=True)
+            jobs = default_jobs() if args.jobs is None else args.jobs
+            report.build(out, quick=args.quick, force=args.force, verbose=True, jobs=jobs)
     except RobustCtlError as exc:
         print(f"robustctl: error: {exc}", file=sys.stderr)
         return EXIT_FAILURE

@@ -29,7 +29,7 @@ from typing import Any, TextIO
 
 from .errors import InvalidOptionError
 
-__all__ = ["Progress", "log_progress"]
+__all__ = ["Progress", "log_progress", "write_line"]
 
 _CLEAR = "\r\x1b[K"  # back to the start of the line and erase it
 _BAR_WIDTH = 24
@@ -45,8 +45,11 @@ def _on_terminal(stream: TextIO) -> bool:
         return False
 
 
-def _print(line: str) -> None:
-    """Write ``line`` on stderr, above the bar being drawn there (if any)."""
+def write_line(line: str) -> None:
+    """Write ``line`` on stderr, above the bar being drawn there (if any).
+
+    For lines that are already formatted (a worker process's progress messages).
+    """
     stream = sys.stderr
     if stream is None:  # no console at all (pythonw)
         return
@@ -86,7 +89,7 @@ def log_progress(logger: logging.Logger, message: str, *, verbose: bool) -> None
     path, line, func, _ = logger.findCaller(stacklevel=2)
     record = logger.makeRecord(logger.name, logging.INFO, path, line, "%s", (message,), None, func)
     logger.handle(record)
-    _print(f"{logger.name}: {message}")
+    write_line(f"{logger.name}: {message}")
 
 
 class Progress:

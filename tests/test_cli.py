@@ -89,6 +89,8 @@ def test_failure_names_the_section_and_why(fake_reports, tmp_path, capsys):
         (["report", "demo", "--fast"], "unrecognized arguments: --fast"),
         (["report"], "the following arguments are required: NAME"),
         (["frobnicate"], "invalid choice: 'frobnicate'"),
+        (["report", "demo", "--jobs", "0"], "--jobs: expected a positive integer, got '0'"),
+        (["report", "demo", "--jobs", "two"], "--jobs: expected a positive integer, got 'two'"),
         ([], "a command is required"),
     ],
 )

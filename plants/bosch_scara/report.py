@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from robustctl.report.builder import Report
 
-__all__ = ["REPORT", "SECTION_IDS"]
+__all__ = ["GROUPS", "REPORT", "SECTION_IDS"]
 
 #: Section ids in display order: the order of the study in the thesis, then the Jm1 sensitivity
 #: check, which revisits the designs of the earlier sections with the suspected motor inertia,
@@ -35,6 +35,18 @@ SECTION_IDS: tuple[str, ...] = (
     "selection",
 )
 
+#: Sections that share designs run together (one :class:`~.designs.Designs` per group, in report
+#: order); ``robustctl report`` runs the groups in parallel worker processes. The μ controller's
+#: D-K iteration is analysed by four sections, which keep it in one group (quick mode's
+#: nonlinear section uses it only once designed); the others are independent. Longest first:
+#: a worker takes the next group when it is free. Sections named here in no group run alone.
+GROUPS: tuple[tuple[str, ...], ...] = (
+    ("mu_synthesis", "hinf_vs_mu", "order_reduction", "nonlinear_control"),
+    ("lpv",),
+    ("jm_sensitivity",),
+    ("robust_hinf", "robust_hinf_mu"),
+)
+
 DESCRIPTION = """\
 Robust control of the joints of a Bosch SCARA robot, after the 2015 thesis *Model based control
 of a reconfigurable robot* (chapters 2–6), recomputed with robustctl: the robot model from the
@@ -52,4 +64,5 @@ REPORT = Report(
     sections=[(sid, f"robustctl_plants.bosch_scara.sections.{sid}:run") for sid in SECTION_IDS],
     description=DESCRIPTION,
     context="robustctl_plants.bosch_scara.designs:Designs",
+    groups=GROUPS,
 )

@@ -95,16 +95,35 @@ def figure_math(fig) -> list[tuple[Any, str]]:
     Returns the changed texts with their plain form, so that a caller can put them back
     (:func:`plain_again`) should mathtext fail to parse one when the figure is drawn.
     """
-    from matplotlib.text import Text
-
     changed = []
-    for artist in fig.findobj(Text):
+    for artist in _texts(fig):
         plain = artist.get_text()
         rendered = math_to_mathtext(plain)
         if rendered != plain:
             artist.set_text(rendered)
             changed.append((artist, plain))
     return changed
+
+
+def _texts(fig):
+    """The Text artists of ``fig`` that are not tick labels, found without making ticks.
+
+    ``Figure.findobj`` asks every axis for its ticks, which places and formats them (most of the
+    time this function took); tick labels are rewritten from the axis's formatter whenever the
+    figure is drawn, so a change to them would not be kept anyway.
+    """
+    from matplotlib.axis import Axis
+    from matplotlib.text import Text
+
+    stack = [fig]
+    while stack:
+        artist = stack.pop()
+        if isinstance(artist, Text):
+            yield artist
+        if isinstance(artist, Axis):
+            stack += [artist.label, artist.offsetText]
+        else:
+            stack += artist.get_children()
 
 
 def plain_again(changed: list[tuple[Any, str]]) -> None:

@@ -85,12 +85,19 @@ class Report:
     description : str
         Markdown introduction shown before the first section.
     context : str, optional
-        ``"module:callable"``: a factory called with no arguments once per :meth:`build`, before
-        the first section. Its product is passed as ``context=`` to every section whose ``run``
-        has a ``context`` parameter, so that sections share what they compute within a build
-        (e.g. a cache of designs that several sections analyse). Such a section must still run
-        alone: :meth:`run_section` without a context, a design script or a test calls it
-        without ``context``, and it then makes its own. Default: no context.
+        ``"module:callable"``: a factory called with no arguments once per group of sections and
+        :meth:`build`, before the group's first section. Its product is passed as ``context=``
+        to every section of the group whose ``run`` has a ``context`` parameter, so that
+        sections share what they compute within a build (e.g. a cache of designs that several
+        sections analyse). Such a section must still run alone: :meth:`run_section` without a
+        context, a design script or a test calls it without ``context``, and it then makes its
+        own. Default: no context.
+    groups : sequence of sequence of str, optional
+        Sections that share one context and run in report order in one process; sections of
+        different groups share nothing, so ``build(jobs=N)`` runs groups in parallel processes
+        and gets the same report as ``jobs=1`` (where each group also has its own context).
+        A section named in no group forms a group of its own. Groups start in the order given:
+        list the longest first. Default: one group of all sections.
 
     Examples
     --------
@@ -101,6 +108,10 @@ class Report:
     ...                 context="mypkg.designs:Designs")
     >>> shared.context
     'mypkg.designs:Designs'
+    >>> split = Report("demo", "Demo", [("a", "m:run"), ("b", "m:run"), ("c", "m:run")],
+    ...                groups=[["c", "a"]])
+    >>> split.groups
+    (('a', 'c'), ('b',))
     """
 
     name: str
@@ -108,6 +119,7 @@ class Report:
     sections: Sequence[tuple[str, str]]
     description: str = ""
     context: str | None = None
+    groups: Sequence[Sequence[str]] | None = None
 
     def __post_init__(self) -> None:
         pairs = tuple((str(sid), str(target)) for sid, target in self.sections)
@@ -130,6 +142,34 @@ class Report:
                 f"Report {self.name!r}: context {self.context!r} must be 'package.module:callable'"
             )
         object.__setattr__(self, "sections", pairs)
+        object.__setattr__(self, "groups", self._checked_groups(ids))
+
+    def _checked_groups(self, ids: list[str]) -> tuple[tuple[str, ...], ...]:
+        if self.groups is None:
+            return (tuple(ids),) if ids else ()
+        if isinstance(self.groups, str):
+            raise RobustCtlError(f"Report {self.name!r}: groups must be a list of lists of "
+                                 f"section ids, got the string {self.groups!r}")
+        named: list[str] = []
+        groups = []
+        for group in self.groups:
+            if isinstance(group, str):
+                raise RobustCtlError(f"Report {self.name!r}: group {group!r} must be a list of "
+                                     f"section ids, e.g. [{group!r}]")
+            members = [str(sid) for sid in group]
+            unknown = [sid for sid in members if sid not in ids]
+            if unknown:
+                raise RobustCtlError(f"Report {self.name!r}: groups name {unknown}, which are "
+                                     f"not sections; sections: {ids}")
+            named += members
+            if members:
+                groups.append(tuple(sid for sid in ids if sid in members))
+        repeated = sorted({sid for sid in named if named.count(sid) > 1})
+        if repeated:
+            raise RobustCtlError(f"Report {self.name!r}: sections {repeated} are in more than "
+                                 "one group; each section runs in exactly one")
+        groups += [(sid,) for sid in ids if sid not in named]
+        return tuple(groups)
 
     @property
     def section_ids(self) -> tuple[str, ...]:
@@ -164,7 +204,9 @@ class Report:
         kept = [(sid, target) for sid, target in self.sections if sid in wanted]
         note = f"This build has {len(kept)} of the report's {len(self.sections)} sections."
         description = f"{self.description.rstrip()}\n\n{note}\n" if self.description else note
-        return replace(self, sections=kept, description=description)
+        groups = [[sid for sid in group if sid in wanted] for group in self.groups]
+        return replace(self, sections=kept, description=description,
+                       groups=[g for g in groups if g])
 
     def load(self, section_id: str) -> Callable[..., SectionResult]:
         """Import and return the ``run`` function of one section (:class:`SectionFailed` if not)."""
@@ -212,12 +254,21 @@ class Report:
             raise SectionFailed(section_id, exc) from exc
 
     def build(
-        self, out: str | Path, *, quick: bool = False, force: bool = False, verbose: bool = False
+        self,
+        out: str | Path,
+        *,
+        quick: bool = False,
+        force: bool = False,
+        verbose: bool = False,
+        jobs: int = 1,
     ) -> BuildResult:
         """Run every section and write the report folder ``out`` all at once.
 
         With ``verbose`` the build prints one line per section with its time (a bar on a
         terminal) and the sections print their progress (logger ``robustctl.report``).
+        ``jobs > 1`` runs up to that many of the report's ``groups`` at a time in worker
+        processes (:mod:`robustctl.report.parallel`); the report is the same as with ``jobs=1``,
+        only its times differ.
 
         Raises
         ------
@@ -227,37 +278,58 @@ class Report:
         SectionFailed
             A section failed; nothing is left at ``out`` (a previous report there is kept).
         RobustCtlError
-            The ``context`` factory failed (before any section runs).
+            The ``context`` factory failed (before the sections of its group run).
+        InvalidOptionError
+            ``jobs`` is not a positive integer.
         """
+        if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+            raise InvalidOptionError(
+                f"jobs: expected a positive integer (worker processes), got {jobs!r}; "
+                "use 1 to run every section in this process"
+            )
         out = Path(out)
         self._check_out(out, force)
         start = time.perf_counter()
-        times: dict[str, float] = {}
+        done: dict[str, tuple[dict[str, Any], str]] = {}
         with staged_folder(out) as tmp, Progress(
             _log, len(self.sections), verbose=verbose, label=f"report {self.name}",
             unit="sections"
         ) as progress:
-            context = self.new_context()  # one per build: shared by its sections only
-            records, summaries = [], {}
-            for index, sid in enumerate(self.section_ids, 1):
-                progress.set_postfix(f"running {sid}")
-                record, summary = self._build_section(
-                    sid, tmp, quick=quick, verbose=verbose, context=context
-                )
+
+            def finished(sid: str, record: dict[str, Any], summary: str) -> None:
+                done[sid] = (record, summary)
                 progress.step(
-                    f"[{index}/{len(self.sections)}] {sid}: {record['title']} done in "
+                    f"[{len(done)}/{len(self.sections)}] {sid}: {record['title']} done in "
                     f"{record['wall_time_s']:.1f} s (+ {record['figures_time_s']:.1f} s writing "
                     f"{len(record['figures'])} figures)", postfix=""
                 )
-                records.append(record)
-                summaries[sid] = summary
-                times[sid] = record["wall_time_s"]
+
+            if jobs > 1 and len(self.groups) > 1:
+                from .parallel import run_groups
+
+                progress.set_postfix(f"{min(jobs, len(self.groups))} processes")
+                run_groups(self, self.groups, tmp, quick=quick, verbose=verbose, jobs=jobs,
+                           on_section=finished)
+            else:
+                contexts: dict[int, Any] = {}  # one per group, made before its first section
+                group_of = {sid: k for k, group in enumerate(self.groups) for sid in group}
+                for sid in self.section_ids:
+                    k = group_of[sid]
+                    if k not in contexts:
+                        contexts[k] = self.new_context()
+                    progress.set_postfix(f"running {sid}")
+                    finished(sid, *self._build_section(
+                        sid, tmp, quick=quick, verbose=verbose, context=contexts[k]
+                    ))
+            records = [done[sid][0] for sid in self.section_ids]
+            summaries = {sid: done[sid][1] for sid in self.section_ids}
             total = time.perf_counter() - start
             results = self._results(records, summaries, quick=quick, total=total)
             self._write_documents(tmp, results)
             self._check_out(out, force)
         log_progress(_log, f"report {self.name!r} written to {out} in {total:.1f} s",
                      verbose=verbose)
+        times = {sid: done[sid][0]["wall_time_s"] for sid in self.section_ids}
         return BuildResult(out=out, wall_time=total, section_times=times)
 
     def _check_out(self, out: Path, force: bool) -> None:

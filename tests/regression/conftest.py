@@ -44,7 +44,9 @@ def quick_report(tmp_path_factory) -> QuickReport:
     start = time.perf_counter()
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(Report, "run_section", recording)
-        code = cli.main(["report", "bosch-scara", "--quick", "--force", "--out", str(out)])
+        # one process: the recording patch (and the SectionResults it keeps) live here
+        code = cli.main(["report", "bosch-scara", "--quick", "--force", "--jobs", "1",
+                         "--out", str(out)])
     assert code == 0, "robustctl report bosch-scara --quick failed (see the captured stderr)"
     results = json.loads((out / "results.json").read_text(encoding="utf-8"))
     return QuickReport(out, results, cache, time.perf_counter() - start)

@@ -123,7 +123,8 @@ def test_interrupted_run_leaves_no_partial_folder(quick_report, tmp_path, monkey
 
     monkeypatch.setattr(Report, "load", replay)
     out = tmp_path / "reports" / "bosch-scara"
-    assert cli.main(["report", "bosch-scara", "--quick", "--out", str(out)]) == 1
+    # one process: the patched loader lives here
+    assert cli.main(["report", "bosch-scara", "--quick", "--jobs", "1", "--out", str(out)]) == 1
     err = capsys.readouterr().err
     assert f"section {failing!r} failed: RuntimeError: simulated failure" in err
     assert not out.exists() and list(tmp_path.iterdir()) == []
