@@ -409,6 +409,10 @@ class PolytopicSystem:
         """The interpolated system at parameter ``p`` (``sum(alpha_i(p) S_i)``)."""
         return self.at_coordinates(self.coordinates(p))
 
+    def system_matrix_at(self, p) -> np.ndarray:
+        """``[[A, B], [C, D]]`` of :meth:`at` as one array (fast: for simulation loops)."""
+        return np.tensordot(self.coordinates(p), self._S, axes=1)
+
     def sample(self, n: int, *, rng: np.random.Generator) -> np.ndarray:
         """``(n, k)`` random parameters in the polytope (Dirichlet-uniform vertex weights).
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 from dataclasses import dataclass
 
 import control as ct
@@ -108,9 +110,12 @@ class LPVResult(Summarized):
         nw = 0 if self.prefilter is None else self.prefilter.nstates
         return self.vertex_controllers[0].nstates + nw
 
+    @functools.cached_property
+    def _omegas(self) -> np.ndarray:
+        return np.stack([_omega(K) for K in self.vertex_controllers])
+
     def _core(self, p) -> np.ndarray:
-        alpha = self.plant.coordinates(p)
-        return np.tensordot(alpha, np.stack([_omega(K) for K in self.vertex_controllers]), axes=1)
+        return np.tensordot(self.plant.coordinates(p), self._omegas, axes=1)
 
     def controller_matrices(self, p) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(Ak, Bk, Ck, Dk)`` of :meth:`controller_at` as arrays (fast: for simulation loops)."""

@@ -90,8 +90,8 @@ class _Schedule:
 
 def _closed_loop(psys: PolytopicSystem, result, loop: _Loop, p, pdot=None, K=None):
     """``(A_cl, B_cl, C_cl, D_cl)`` of the frozen loop: inputs (r, d), outputs (y, u, e)."""
-    G = psys.at(p)
-    A, B, C, D = (np.asarray(x, dtype=float) for x in (G.A, G.B, G.C, G.D))
+    S, n = psys.system_matrix_at(p), psys.nstates
+    A, B, C, D = S[:n, :n], S[:n, n:], S[n:, :n], S[n:, n:]
     Bu, Bd, C, Du, Dd = (
         B[:, loop.u],
         B[:, loop.d],
@@ -100,7 +100,7 @@ def _closed_loop(psys: PolytopicSystem, result, loop: _Loop, p, pdot=None, K=Non
         D[np.ix_(loop.y, loop.d)],
     )
     Ak, Bk, Ck, Dk = _controller(result, p, pdot) if K is None else K
-    n, nk, ny = A.shape[0], Ak.shape[0], C.shape[0]
+    nk, ny = Ak.shape[0], C.shape[0]
     try:
         M = np.linalg.inv(np.eye(Dk.shape[0]) + Dk @ Du)
     except np.linalg.LinAlgError as exc:

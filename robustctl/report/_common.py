@@ -25,7 +25,9 @@ __all__ = [
     "check_section_result",
     "comparison_record",
     "comparison_table",
+    "figure_names",
     "format_value",
+    "save_figure_map",
     "save_figures",
     "to_jsonable",
 ]
@@ -114,9 +116,19 @@ def save_figures(result: SectionResult, folder: Path, *, prefix: str = "") -> li
     (:func:`~robustctl.report._math.figure_math`). Figures are closed in pyplot (if pyplot
     manages them) once written, so a long report does not accumulate open figures.
     """
+    return save_figure_map(result.figures, folder, prefix=prefix)
+
+
+def figure_names(figures: Mapping[str, Any], *, prefix: str = "") -> list[str]:
+    """The file names :func:`save_figure_map` gives ``figures``."""
+    return [f"{prefix}{stem}.png" for stem in figures]
+
+
+def save_figure_map(figures: Mapping[str, Any], folder: Path, *, prefix: str = "") -> list[str]:
+    """:func:`save_figures` for a ``{stem: Figure}`` mapping."""
     folder.mkdir(parents=True, exist_ok=True)
     names = []
-    for stem, fig in result.figures.items():
+    for stem, fig in figures.items():
         name = f"{prefix}{stem}.png"
         changed = figure_math(fig)
         try:

@@ -5,10 +5,12 @@ context and run in order, and no group needs another's results. Groups therefore
 separate processes, at most ``jobs`` at a time, and the report is the same as a build in one
 process: every group gets a fresh context in both, and a section sees the same context state.
 
-Each group runs in a process started with ``spawn`` (a fresh interpreter: no BLAS thread pool or
+Each worker runs in a process started with ``spawn`` (a fresh interpreter: no BLAS thread pool or
 lock is inherited in an unknown state). Its stderr lines (progress messages, all plain: a child
 draws no bar) and one message per finished section come back through one queue, so that the
-parent prints them above its own bar and advances it section by section. A failure stops the
+parent prints them above its own bar and advances it section by section. A section's figures
+come back pickled and the parent draws them, so that their drawing overlaps the workers'
+computations. A failure stops the
 other processes and is raised in the parent as :class:`SectionFailed` with the section's own
 exception where it can be pickled (its type name and message otherwise).
 """
@@ -19,12 +21,15 @@ import multiprocessing
 import pickle
 import queue as _queue
 import sys
+import time
 import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..progress import write_line
+from ._common import figure_names, save_figure_map, save_figures
+from .script import section_record
 
 if TYPE_CHECKING:
     from .builder import Report
@@ -70,6 +75,47 @@ def _sendable(exc: BaseException) -> BaseException:
         return RemoteSectionError(f"{type(exc).__name__}: {exc}")
 
 
+def _section(report: Report, sid: str, tmp: Path, quick: bool, verbose: bool, context):
+    """(sid, record, summary, pickled figures or None): one section, its figures left to draw.
+
+    The figures go to the parent, which draws them while the workers compute (on two cores the
+    parent is idle until one worker has no group left); a figure that cannot be pickled is
+    drawn here instead.
+    """
+    from .builder import SectionFailed
+
+    t0 = time.perf_counter()
+    result = report.run_section(sid, quick=quick, verbose=verbose, context=context)
+    elapsed = time.perf_counter() - t0
+    try:
+        try:
+            figures = pickle.dumps(result.figures, protocol=pickle.HIGHEST_PROTOCOL)
+        except Exception:  # e.g. a figure holding a lambda: draw it here
+            figures = None
+            names = save_figures(result, tmp / "figures", prefix=f"{sid}-")
+        else:
+            names = figure_names(result.figures, prefix=f"{sid}-")
+        record = section_record(result, sid, quick=quick, wall_time=elapsed, figures=names)
+    except Exception as exc:  # unsaveable figure or non-JSON number: still this section's fault
+        raise SectionFailed(sid, exc) from exc
+    record["figures_time_s"] = round(time.perf_counter() - t0 - elapsed, 3)
+    return sid, record, result.summary, figures
+
+
+def draw_figures(sid: str, record: dict[str, Any], figures: bytes | None, tmp: Path) -> None:
+    """Write a worker's pickled figures of section ``sid`` (in the parent); time them."""
+    from .builder import SectionFailed
+
+    if figures is None:
+        return
+    t0 = time.perf_counter()
+    try:
+        save_figure_map(pickle.loads(figures), tmp / "figures", prefix=f"{sid}-")
+    except Exception as exc:
+        raise SectionFailed(sid, exc) from exc
+    record["figures_time_s"] = round(record["figures_time_s"] + time.perf_counter() - t0, 3)
+
+
 def _run_group(report: Report, index: int, sids: Sequence[str], tmp: Path, quick: bool,
                verbose: bool, channel) -> bool:
     """Run the sections ``sids`` with one context, reporting each; False after a failure."""
@@ -78,10 +124,7 @@ def _run_group(report: Report, index: int, sids: Sequence[str], tmp: Path, quick
     try:
         context = report.new_context()
         for sid in sids:
-            record, summary = report._build_section(
-                sid, tmp, quick=quick, verbose=verbose, context=context
-            )
-            channel.put(("section", sid, record, summary))
+            channel.put(("section", *_section(report, sid, tmp, quick, verbose, context)))
     except SectionFailed as exc:
         channel.put(("failed", exc.section_id, _sendable(exc.cause), traceback.format_exc()))
         return False
@@ -159,7 +202,9 @@ def run_groups(
             if kind == "line":
                 write_line(message[1])
             elif kind == "section":
-                on_section(*message[1:])
+                sid, record, summary, figures = message[1:]
+                draw_figures(sid, record, figures, tmp)
+                on_section(sid, record, summary)
             elif kind == "end":
                 left.discard(message[1])
             elif kind == "failed":
