@@ -81,6 +81,14 @@ _EXPORTS: dict[str, str] = {
     "StabilityMargin": "robustness",
     "WorstCaseGain": "robustness",
     "PerformanceMargin": "robustness",
+    # polytopic and gridded LPV models, analysis and gain-scheduled synthesis (robustctl.lpv)
+    "GriddedSystem": "lpv",
+    "PolytopicSystem": "lpv",
+    "quadratic_hinf": "lpv",
+    "lpv_hinfsyn": "lpv",
+    "LPVResult": "lpv",
+    "RateBoundedResult": "lpv",
+    "simulate_lpv": "lpv",
     # D-K iteration and order reduction (docs/api.rst §D-K iteration and order reduction)
     "musyn": "dk",
     "DKResult": "dk",
@@ -174,6 +182,15 @@ if TYPE_CHECKING:  # pragma: no cover - static analysers see the eager imports
         performance_weight,
     )
     from .lft import lft_lower, lft_upper, star
+    from .lpv import (
+        GriddedSystem,
+        LPVResult,
+        PolytopicSystem,
+        RateBoundedResult,
+        lpv_hinfsyn,
+        quadratic_hinf,
+        simulate_lpv,
+    )
     from .metrics import LoopMetrics, StepMetrics, loop_metrics, step_metrics
     from .mu import (
         MuBounds,

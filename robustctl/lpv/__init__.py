@@ -1,6 +1,8 @@
 """Polytopic LPV analysis and gain-scheduled synthesis through cvxpy LMIs (thesis §4.5).
 
 - :class:`PolytopicSystem`: vertex systems, their parameter values, convex coordinates, ``at(p)``.
+- :class:`GriddedSystem`: a model known on a tensor grid of parameter values (LPVTools' ``pss``
+  on an ``rgrid``), multilinearly interpolated in between; accepted wherever a PolytopicSystem is.
 - :func:`quadratic_hinf`: quadratic H∞ performance (one Lyapunov matrix for all vertices).
 - :func:`lpv_hinfsyn`: Apkarian-Gahinet polytopic gain-scheduled H∞ synthesis -> :class:`LPVResult`;
   with ``lyapunov="affine" | "basis"`` and ``rate_bounds`` the parameter-dependent Lyapunov
@@ -12,6 +14,7 @@ from __future__ import annotations
 
 from ._plant import add_prefilter
 from .analysis import quadratic_hinf
+from .gridded import GriddedSystem
 from .polytope import AffineCheck, PolytopicSystem, box_corners, system_matrix
 from .rate_result import RateBoundedResult
 from .result import LPVResult
@@ -20,6 +23,7 @@ from .synthesis import lpv_gamma_opt, lpv_hinfsyn
 
 __all__ = [
     "AffineCheck",
+    "GriddedSystem",
     "LPVResult",
     "PolytopicSystem",
     "RateBoundedResult",

@@ -11,6 +11,7 @@ import scipy.linalg as sla
 
 from .._backends import cvxpy_solver, require
 from ..errors import DimensionError, InfeasibleError, SolverError
+from .gridded import GriddedSystem
 from .polytope import PolytopicSystem
 
 __all__ = [
@@ -38,11 +39,13 @@ def cvx(solver: str):
     return require("cvxpy", "LPV LMIs"), name
 
 
-def check_polytope(psys, argname: str = "psys") -> PolytopicSystem:
-    if not isinstance(psys, PolytopicSystem):
+def check_polytope(psys, argname: str = "psys") -> PolytopicSystem | GriddedSystem:
+    """``psys`` if it is an LPV model (a PolytopicSystem or a GriddedSystem), else a typed error."""
+    if not isinstance(psys, PolytopicSystem | GriddedSystem):
         raise DimensionError(
-            f"{argname} must be a robustctl.lpv.PolytopicSystem, got {type(psys).__name__}; "
-            "build one with PolytopicSystem(vertices, params, names)"
+            f"{argname} must be a robustctl.lpv.PolytopicSystem or GriddedSystem, got "
+            f"{type(psys).__name__}; build one with PolytopicSystem(vertices, params, names) "
+            "or GriddedSystem(axes, systems)"
         )
     return psys
 

@@ -8,7 +8,11 @@ A form is ``X(p) = Σ_k f_k(p) X_k`` with ``Ẋ = Σ_k (∇f_k(p) · ṗ) X_k``:
 - ``"basis"``: user functions ``f_k(p)`` (Wu 1995), gradients by central differences.
 
 The LMIs are affine in ṗ, so the ``2^k`` corners of the rate box ``|ṗ_i| ≤ ν_i`` are exact;
-in p they are imposed on a grid (:func:`design_grid`).
+in p they are imposed on a grid (:func:`design_grid`). For a
+:class:`~robustctl.lpv.GriddedSystem` the model is known only at its grid points, so
+:func:`model_grid` imposes them there (or on a chosen subset) and :func:`check_grid` checks them
+on the grid refined by its cell midpoints, where the scheduled controller meets the
+interpolated model.
 """
 
 from __future__ import annotations
@@ -20,9 +24,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import DimensionError, InvalidOptionError, UncertaintyError
+from .gridded import GriddedSystem
 from .polytope import PolytopicSystem
 
-__all__ = ["LyapunovForm", "design_grid", "lyapunov_form", "rate_vertices"]
+__all__ = ["LyapunovForm", "check_grid", "design_grid", "lyapunov_form", "model_grid",
+           "rate_vertices"]
 
 FORMS = ("quadratic", "affine", "basis")
 # Central-difference step of the basis gradients, relative to the box width.
@@ -67,7 +73,7 @@ class LyapunovForm:
         return np.atleast_2d(pdots) @ self.gradient(p).T
 
 
-def _box(psys: PolytopicSystem, lyapunov: str) -> tuple[np.ndarray, np.ndarray]:
+def _box(psys: PolytopicSystem | GriddedSystem, lyapunov: str) -> tuple[np.ndarray, np.ndarray]:
     if not psys.is_box:
         raise DimensionError(
             f"lyapunov={lyapunov!r} needs a PolytopicSystem on an axis-aligned box (its 2**k "
@@ -77,7 +83,7 @@ def _box(psys: PolytopicSystem, lyapunov: str) -> tuple[np.ndarray, np.ndarray]:
     return psys.lower, psys.upper
 
 
-def lyapunov_form(psys: PolytopicSystem, lyapunov: str, basis) -> LyapunovForm:
+def lyapunov_form(psys: PolytopicSystem | GriddedSystem, lyapunov: str, basis) -> LyapunovForm:
     """The checked form ``lyapunov`` (with ``basis`` callables for ``"basis"``)."""
     if lyapunov not in FORMS:
         raise InvalidOptionError(f"lyapunov={lyapunov!r} is not one of {FORMS}")
@@ -186,3 +192,36 @@ def grid_points(lo: np.ndarray, hi: np.ndarray, m: int) -> np.ndarray:
         return ((lo + hi) / 2)[None, :]
     axes = [np.linspace(a, b, m) for a, b in zip(lo, hi, strict=True)]
     return np.array(list(itertools.product(*axes)))
+
+
+def model_grid(psys: PolytopicSystem | GriddedSystem, form: LyapunovForm, grid) -> np.ndarray:
+    """:func:`design_grid`, or for a GriddedSystem its grid points (``grid``: a subset of them).
+
+    The box corners are always included (they are grid points of a GriddedSystem).
+    """
+    if not isinstance(psys, GriddedSystem):
+        return design_grid(form, grid)
+    if grid is None:
+        return psys.points.copy()
+    if isinstance(grid, int | np.integer | float) or np.ndim(grid) == 0:
+        raise DimensionError(
+            f"grid={grid!r}: a GriddedSystem's LMIs are imposed at its grid points; leave grid "
+            "None (all of them) or give an (m, k) array of rows of GriddedSystem.points"
+        )
+    pts = np.atleast_2d(np.asarray(grid, dtype=float))
+    if pts.ndim != 2 or pts.shape[1] != psys.nparams:
+        raise DimensionError(
+            f"grid has shape {np.shape(grid)}; give an (m, {psys.nparams}) array of rows of "
+            "GriddedSystem.points"
+        )
+    corners = grid_points(form.lower, form.upper, 2)
+    idx = np.unique(psys.grid_index(np.vstack([corners, pts])))
+    return psys.points[idx].copy()
+
+
+def check_grid(psys: PolytopicSystem | GriddedSystem, form: LyapunovForm) -> np.ndarray:
+    """Points of the a-posteriori check: ``CHECK_GRID`` per axis, or a GriddedSystem's grid
+    refined by its cell midpoints (:meth:`GriddedSystem.midpoints`)."""
+    if isinstance(psys, GriddedSystem):
+        return psys.midpoints()
+    return grid_points(form.lower, form.upper, CHECK_GRID)

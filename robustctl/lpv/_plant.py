@@ -1,4 +1,4 @@
-"""Partitioned vertices of a polytopic generalized plant, and their validation for synthesis."""
+"""Partitioned vertices (or grid points) of an LPV generalized plant, validated for synthesis."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import numpy as np
 from ..errors import AssumptionError, DimensionError
 from ..plant import Partition
 from ..plant import partition as split
+from .gridded import GriddedSystem, on_same_points
 from .polytope import PolytopicSystem
 
 __all__ = ["add_prefilter", "closed_loop", "partition", "require_constant"]
@@ -16,7 +17,7 @@ __all__ = ["add_prefilter", "closed_loop", "partition", "require_constant"]
 _CONST_RTOL = 1e-9
 
 
-def _check_counts(psys: PolytopicSystem, nmeas: int, ncon: int) -> None:
+def _check_counts(psys: PolytopicSystem | GriddedSystem, nmeas: int, ncon: int) -> None:
     for arg, val, total, what in (
         ("nmeas", nmeas, psys.noutputs, "outputs"), ("ncon", ncon, psys.ninputs, "inputs")
     ):
@@ -28,8 +29,8 @@ def _check_counts(psys: PolytopicSystem, nmeas: int, ncon: int) -> None:
             )
 
 
-def partition(psys: PolytopicSystem, nmeas: int, ncon: int) -> list[Partition]:
-    """Split every vertex into (w, u) inputs and (z, y) outputs (u, y last)."""
+def partition(psys: PolytopicSystem | GriddedSystem, nmeas: int, ncon: int) -> list[Partition]:
+    """Split every vertex (grid point) into (w, u) inputs and (z, y) outputs (u, y last)."""
     _check_counts(psys, nmeas, ncon)
     return [split(v, nmeas, ncon) for v in psys.vertices]
 
@@ -45,8 +46,11 @@ _REMEDY = {
 }
 
 
-def require_constant(verts: list[Partition], params: np.ndarray) -> None:
-    """Raise ``AssumptionError`` unless B2, C2, D12, D21 and D22 are equal at every vertex."""
+def require_constant(verts: list[Partition], psys: PolytopicSystem | GriddedSystem) -> None:
+    """Raise ``AssumptionError`` unless B2, C2, D12, D21 and D22 are equal at every vertex
+    (every grid point of a GriddedSystem)."""
+    params = psys.params
+    point = "grid point" if isinstance(psys, GriddedSystem) else "vertex"
     for name in ("B2", "C2", "D12", "D21", "D22"):
         ref = getattr(verts[0], name)
         scale = max(1.0, float(np.max(np.abs(ref)))) if ref.size else 1.0
@@ -54,19 +58,22 @@ def require_constant(verts: list[Partition], params: np.ndarray) -> None:
             dev = float(np.max(np.abs(getattr(v, name) - ref))) if ref.size else 0.0
             if dev > _CONST_RTOL * scale:
                 raise AssumptionError(
-                    f"{name} depends on the parameters: vertex {i} (p = {params[i].tolist()}) "
-                    f"differs from vertex 0 by {dev:.3g} (max entry); Apkarian-Gahinet polytopic "
-                    f"synthesis needs B2, C2, D12, D21, D22 parameter independent. Remedy: "
+                    f"{name} depends on the parameters: {point} {i} (p = {params[i].tolist()}) "
+                    f"differs from {point} 0 (p = {params[0].tolist()}) by {dev:.3g} (max "
+                    f"entry); Apkarian-Gahinet polytopic and the rate-bounded LPV synthesis need "
+                    f"B2, C2, D12, D21, D22 parameter independent. Remedy: "
                     f"{_REMEDY[name]}",
                     assumption=f"{name} parameter independent",
                 )
 
 
-def add_prefilter(psys: PolytopicSystem, W, ncon: int) -> PolytopicSystem:
+def add_prefilter(psys: PolytopicSystem | GriddedSystem, W,
+                  ncon: int) -> PolytopicSystem | GriddedSystem:
     """The plant with its control inputs driven through the LTI filter ``W`` (u_plant = W u).
 
     The new states ``(x, x_W)``; a strictly proper ``W`` makes the new B2 = [0; B_W] and D12 = 0
-    parameter independent whatever the plant's B2(p), D12(p) are.
+    parameter independent whatever the plant's B2(p), D12(p) are. A GriddedSystem stays one
+    (on the same grid).
     """
     if isinstance(W, ct.TransferFunction):
         W = ct.tf2ss(W)
@@ -87,7 +94,7 @@ def add_prefilter(psys: PolytopicSystem, W, ncon: int) -> PolytopicSystem:
         Ca = np.hstack([C, D2 @ Cw])
         Da = np.hstack([D1, D2 @ Dw])
         out.append(ct.ss(Aa, Ba, Ca, Da))
-    return PolytopicSystem(out, psys.params, psys.names)
+    return on_same_points(psys, out)
 
 
 def closed_loop(v: Partition, Om: np.ndarray, nk: int) -> tuple[np.ndarray, ...]:

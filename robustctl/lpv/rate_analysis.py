@@ -8,7 +8,9 @@
 
 bound the L2 gain along every trajectory with ``|ṗ_i| ≤ ν_i`` (Wu 1995, Thm 3.3.1). As in
 :mod:`.rate_bounded` the conditions are imposed on a grid containing the box corners and
-checked on a denser one; failing points are added (cutting planes).
+checked on a denser one; failing points are added (cutting planes). A
+:class:`~robustctl.lpv.GriddedSystem` has them imposed at its grid points and checked on its
+grid refined by the cell midpoints (the interpolated model there).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import numpy as np
 
 from ..errors import SolverError
 from ._lmi import brl_residual, solve, sym
-from ._pdl import CHECK_GRID, design_grid, grid_points, rate_vertices
+from ._pdl import check_grid, model_grid, rate_vertices
 
 __all__ = ["rate_bounded_hinf"]
 
@@ -64,8 +66,8 @@ def _worst(psys, mats, form, pdots, Xk, g, pts):
 def rate_bounded_hinf(cp, name, psys, mats, form, nu, grid) -> tuple[float, np.ndarray]:
     """γ and the coefficients ``X_k`` (in the coordinates of ``mats``), checked on a grid."""
     pdots = rate_vertices(nu)
-    pts = design_grid(form, grid)
-    check = grid_points(form.lower, form.upper, CHECK_GRID)
+    pts = model_grid(psys, form, grid)
+    check = check_grid(psys, form)
     for _ in range(_ROUNDS + 1):
         Xk, g = _solve(cp, name, psys, mats, form, pdots, pts)
         worst, where = _worst(psys, mats, form, pdots, Xk, g, check)

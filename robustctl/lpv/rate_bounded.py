@@ -41,11 +41,11 @@ from ..plant import Partition
 from ..progress import log_progress
 from ._lmi import check_polytope, common_scaling, cvx, solve, sym
 from ._pdl import (
-    CHECK_GRID,
+    check_grid,
     check_rate_bounds,
-    design_grid,
     grid_points,
     lyapunov_form,
+    model_grid,
     rate_vertices,
 )
 from ._plant import partition, require_constant
@@ -285,11 +285,11 @@ def rate_bounded_hinfsyn(psys, nmeas: int, ncon: int, *, lyapunov: str, rate_bou
     _check_options(backoff, prefilter)
     form = lyapunov_form(psys, lyapunov, basis)
     nu = check_rate_bounds(rate_bounds, psys.nparams, lyapunov)
-    pts = design_grid(form, grid)
+    pts = model_grid(psys, form, grid)
     cp, name = cvx(solver)
     t0 = time.perf_counter()
     verts = partition(psys, nmeas, ncon)
-    require_constant(verts, psys.params)
+    require_constant(verts, psys)
     scale_pts = grid_points(form.lower, form.upper, 2)
     t = common_scaling([(v.A, np.hstack([v.B1, v.B2]), np.vstack([v.C1, v.C2]))
                         for v in _parts_at(psys, verts, scale_pts, np.ones(psys.nstates))])
@@ -303,7 +303,7 @@ def rate_bounded_hinfsyn(psys, nmeas: int, ncon: int, *, lyapunov: str, rate_bou
         except (SolverError, InfeasibleError):
             prob = _Problem(cp, name, psys, verts, form, nu, pts, t)
     _log(verbose, f"rate-bounded gamma* = {gopt:.6g} on {len(prob.pts)} grid points")
-    check_pts = grid_points(form.lower, form.upper, CHECK_GRID)
+    check_pts = check_grid(psys, form)
     eps, rounds = backoff, 0
     for _ in range(_ROUNDS + 8):
         g1, g2 = (1 + eps / 2) * gopt, (1 + eps) * gopt

@@ -11,6 +11,7 @@ from ..plant import Partition
 from ._pdl import LyapunovForm
 from ._plant import closed_loop, partition
 from ._reconstruct import _transformed
+from .gridded import GriddedSystem
 from .polytope import PolytopicSystem
 from .result import _undo_d22
 
@@ -102,7 +103,9 @@ class RateBoundedResult:
     rate_bounds : ndarray
         ν (one per parameter).
     grid, check_points : ndarray
-        Points of p where the LMIs were imposed, and where the controllers were checked.
+        Points of p where the LMIs were imposed, and where the controllers were checked (for a
+        GriddedSystem plant: its grid points plus any cutting planes, and the grid refined by
+        its cell midpoints, :meth:`GriddedSystem.midpoints`).
     R_coeffs, S_coeffs : ndarray
         ``(K, n, n)`` coefficients in the scaled state coordinates ``x = diag(scaling) x_s``.
     scaling : ndarray
@@ -111,8 +114,9 @@ class RateBoundedResult:
         ε: (R, S) at ``(1 + ε/2)γ*``, controllers at ``(1 + ε)γ*``.
     conditioning : str
         What the back-off step did.
-    plant : PolytopicSystem
-        The generalized plant.
+    plant : PolytopicSystem or GriddedSystem
+        The generalized plant; K(p, ṗ) is rebuilt from ``plant.at(p)`` (interpolated between
+        the grid points of a GriddedSystem).
     nmeas, ncon : int
         Measurements and controls (last outputs / inputs of ``plant``).
     D22 : ndarray
@@ -135,7 +139,7 @@ class RateBoundedResult:
     scaling: np.ndarray
     backoff: float
     conditioning: str
-    plant: PolytopicSystem
+    plant: PolytopicSystem | GriddedSystem
     nmeas: int
     ncon: int
     D22: np.ndarray

@@ -10,6 +10,7 @@ import numpy as np
 from .._summary import Summarized, Summary, num, system
 from ..plant import Partition
 from ._plant import closed_loop, partition
+from .gridded import GriddedSystem, on_same_points
 from .polytope import PolytopicSystem
 
 __all__ = ["LPVResult"]
@@ -56,8 +57,10 @@ class LPVResult(Summarized):
         ε of the back-off step (0: the (R, S) of the γ-optimal solve were used directly).
     conditioning : str
         What the back-off step did (or that it was skipped).
-    plant : PolytopicSystem
-        The design plant (the given one with the prefilter appended, if any).
+    plant : PolytopicSystem or GriddedSystem
+        The design plant (the given one with the prefilter appended, if any). For a
+        GriddedSystem the "vertices" are its grid points and ``α(p)`` its multilinear
+        interpolation weights (convex), so the guarantee holds for the interpolated model.
     nmeas, ncon : int
         Measurements (last outputs) and controls (last inputs) of ``plant``.
     D22 : ndarray
@@ -79,7 +82,7 @@ class LPVResult(Summarized):
     vertex_gammas: np.ndarray
     backoff: float
     conditioning: str
-    plant: PolytopicSystem
+    plant: PolytopicSystem | GriddedSystem
     nmeas: int
     ncon: int
     D22: np.ndarray
@@ -140,8 +143,9 @@ class LPVResult(Summarized):
         nk = self.vertex_controllers[0].nstates
         return ct.ss(*closed_loop(v, self._core(p), nk))
 
-    def closed_loop_polytope(self) -> PolytopicSystem:
-        """The closed loop as a polytope: vertex i is ``F_l(P_i, Ω_i)``.
+    def closed_loop_polytope(self) -> PolytopicSystem | GriddedSystem:
+        """The closed loop as a polytope: vertex i is ``F_l(P_i, Ω_i)`` (a GriddedSystem on the
+        plant's grid when the plant is one).
 
         The closed loop is affine in α because B2, C2, D12, D21 are parameter independent, so
         ``closed_loop_polytope().at(p)`` equals :meth:`closed_loop_at` for every ``p``.
@@ -150,7 +154,7 @@ class LPVResult(Summarized):
         nk = self.vertex_controllers[0].nstates
         cls = [ct.ss(*closed_loop(v, _omega(K), nk)) for v, K in
                zip(verts, self.vertex_controllers, strict=True)]
-        return PolytopicSystem(cls, self.plant.params, self.plant.names)
+        return on_same_points(self.plant, cls)
 
 
 def _omega(K: ct.StateSpace) -> np.ndarray:

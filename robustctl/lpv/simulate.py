@@ -18,6 +18,7 @@ from scipy.integrate import solve_ivp
 
 from ..errors import DimensionError, SolverError
 from ..stability import pole_stability
+from .gridded import GriddedSystem
 from .polytope import PolytopicSystem
 from .rate_result import RateBoundedResult
 from .result import LPVResult
@@ -34,10 +35,12 @@ class _Loop:
     y: np.ndarray
 
 
-def _loop(psys: PolytopicSystem, result: LPVResult, control_inputs, measured_outputs) -> _Loop:
-    if not isinstance(psys, PolytopicSystem):
+def _loop(psys: PolytopicSystem | GriddedSystem, result: LPVResult, control_inputs,
+          measured_outputs) -> _Loop:
+    if not isinstance(psys, PolytopicSystem | GriddedSystem):
         raise DimensionError(
-            f"psys must be a PolytopicSystem (the plant), got {type(psys).__name__}"
+            f"psys must be a PolytopicSystem or GriddedSystem (the plant), got "
+            f"{type(psys).__name__}"
         )
     if not isinstance(result, LPVResult | RateBoundedResult):
         raise DimensionError(f"result must be an LPVResult or a RateBoundedResult, got "
@@ -88,7 +91,7 @@ class _Schedule:
         return tuple((1 - w) * M[j] + w * M[j + 1] for M in self.mats)
 
 
-def _closed_loop(psys: PolytopicSystem, result, loop: _Loop, p, pdot=None, K=None):
+def _closed_loop(psys: PolytopicSystem | GriddedSystem, result, loop: _Loop, p, pdot=None, K=None):
     """``(A_cl, B_cl, C_cl, D_cl)`` of the frozen loop: inputs (r, d), outputs (y, u, e)."""
     G = psys.at(p)
     A, B, C, D = (np.asarray(x, dtype=float) for x in (G.A, G.B, G.C, G.D))
@@ -129,7 +132,7 @@ def _signal(f, t: np.ndarray, width: int, name: str) -> np.ndarray:
 
 
 def simulate_lpv(
-    psys: PolytopicSystem,
+    psys: PolytopicSystem | GriddedSystem,
     result: LPVResult,
     p_of_t: Callable[[float], np.ndarray],
     t,
@@ -146,8 +149,9 @@ def simulate_lpv(
 
     Parameters
     ----------
-    psys : PolytopicSystem
-        The plant (not the generalized plant), scheduled on the same parameters as ``result``.
+    psys : PolytopicSystem or GriddedSystem
+        The plant (not the generalized plant), scheduled on the same parameters as ``result``;
+        a GriddedSystem is interpolated between its grid points (:meth:`GriddedSystem.at`).
     result : LPVResult or RateBoundedResult
         The synthesis result; ``K(p(t))`` is ``result.controller_matrices(p(t))``, and for a
         rate-bounded design ``K(p(t), ṗ(t))`` with ṗ by central differences of ``p_of_t``
@@ -242,7 +246,7 @@ def _outputs(psys, result, loop, t, Z, p_of_t, r_of_t, dfun, h, sched) -> dict[s
 
 
 def frozen_step_responses(
-    psys: PolytopicSystem,
+    psys: PolytopicSystem | GriddedSystem,
     result: LPVResult,
     params,
     t,

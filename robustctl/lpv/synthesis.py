@@ -727,7 +727,7 @@ def lpv_hinfsyn(
     t0 = time.perf_counter()
     plant = psys if prefilter is None else add_prefilter(psys, prefilter, ncon)
     verts = partition(plant, nmeas, ncon)
-    require_constant(verts, plant.params)
+    require_constant(verts, plant)
     tsc, *optimum = _balanced_optimum(cp, name, verts, plant.params, verbose)
     sverts = [v.scaled(tsc) for v in verts]
     gopt, rho, eps, (R, S, Xcl, oms, gams, cert, how) = _design(
@@ -786,5 +786,5 @@ def lpv_gamma_opt(psys_generalized, nmeas: int, ncon: int, *, solver: str = "CLA
     psys = check_polytope(psys_generalized, "psys_generalized")
     cp, name = cvx(solver)
     verts = partition(psys, nmeas, ncon)
-    require_constant(verts, psys.params)
+    require_constant(verts, psys)
     return _balanced_optimum(cp, name, verts, psys.params, False)[3]
