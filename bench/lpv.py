@@ -18,7 +18,9 @@ success rate, and the same run of the code at commit ``OLD`` (``git archive`` in
 directory, one subprocess), so the old and new behaviour are measured side by side.
 
 The SCARA full box with rate bounds (:func:`full_box_forms`): quadratic γ* against the affine
-and the gridded-basis parameter-dependent Lyapunov designs, with their times.
+and the gridded-basis parameter-dependent Lyapunov designs, with their times; and the same basis
+design on the joint model sampled on a 3 x 3 grid of the box (a :class:`GriddedSystem`, the
+input form of a model known only on a grid) against the polytope, γ and time from the same run.
 """
 
 from __future__ import annotations
@@ -38,8 +40,15 @@ from threadpoolctl import threadpool_limits
 
 from robustctl.errors import RobustCtlError
 from robustctl.hinf import augw, hinfsyn
-from robustctl.lpv import PolytopicSystem, lpv_gamma_opt, lpv_hinfsyn, quadratic_hinf
-from robustctl_plants.bosch_scara.designs import lpv_box_plants
+from robustctl.lpv import (
+    GriddedSystem,
+    PolytopicSystem,
+    lpv_gamma_opt,
+    lpv_hinfsyn,
+    quadratic_hinf,
+    system_matrix,
+)
+from robustctl_plants.bosch_scara.designs import lpv_box_plants, lpv_generalized_plant, lpv_joint
 
 SCALE = 0.35  # the reduced box the lpv section selects (largest with γ* <= 1.25 × centre)
 OLD = "4868e31"  # the code before the scaled LMIs (explicit controller formulas, balancing)
@@ -213,12 +222,33 @@ def full_box_forms() -> None:
         runs = (("affine", {"lyapunov": "affine"}),
                 ("affine, grid 4", {"lyapunov": "affine", "grid": 4}),
                 ("basis (1, p1, p2, p1 p2)", {"lyapunov": "basis", "basis": FULL_BOX_BASIS}))
+        out = {}
         for label, kw in runs:
             res, sec, err = _timed(lambda kw=kw: lpv_hinfsyn(full, 1, 1, rate_bounds=nu, **kw))
+            out[label] = (res, sec, err)
             cell = err or (f"gamma* {res.gamma_opt:.6g}, gamma {res.gamma:.6g} "
                            f"({res.gamma / frozen:.3f} x frozen)")
             print(f"  {label:26s} {sec:7.1f} s ({sec / tq:5.1f} x quadratic): {cell}; under "
                   f"30 s: {sec < 30}")
+        gridded_basis(full, nu, out["basis (1, p1, p2, p1 p2)"])
+
+
+def gridded_basis(full: PolytopicSystem, nu, polytopic) -> None:
+    """The basis design on the joint model sampled on the 3 x 3 grid of the box (the default
+    design grid of the polytope, so both impose the LMIs at the same points) vs the polytope."""
+    axes = {n: np.linspace(a, b, 3) for n, a, b in zip(full.names, full.lower, full.upper,
+                                                       strict=True)}
+    gsys = GriddedSystem(axes, lambda q: lpv_generalized_plant(lpv_joint(q)))
+    dev = max(float(np.max(np.abs(S - system_matrix(full.at(q)))))
+              for S, q in zip(gsys.system_matrices, gsys.points, strict=True))
+    res, sec, err = _timed(lambda: lpv_hinfsyn(gsys, 1, 1, lyapunov="basis", rate_bounds=nu,
+                                               basis=FULL_BOX_BASIS))
+    rp, sp, ep = polytopic
+    cell = err or f"gamma* {res.gamma_opt:.6g}, gamma {res.gamma:.6g}"
+    ref = ep or f"gamma* {rp.gamma_opt:.6g}, gamma {rp.gamma:.6g}"
+    print(f"  {'basis, GriddedSystem 3 x 3':26s} {sec:7.1f} s: {cell} (model deviation from the "
+          f"polytope at the grid points {dev:.1e}); the PolytopicSystem: {sp:.1f} s, {ref}; "
+          f"time ratio gridded/polytopic {sec / sp:.2f}x")
 
 
 def main() -> int:

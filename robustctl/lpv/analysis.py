@@ -22,6 +22,7 @@ from ..errors import DimensionError, InfeasibleError, InvalidOptionError, Solver
 from ..stability import pole_stability
 from ._lmi import brl_residual, check_polytope, common_scaling, cvx, solve, sym
 from ._pdl import check_rate_bounds, lyapunov_form
+from .gridded import GriddedSystem
 from .polytope import PolytopicSystem
 from .rate_analysis import rate_bounded_hinf
 
@@ -40,7 +41,7 @@ _RAISE_RTOL = 1e-4
 _FARKAS_RTOL = 1e-12
 
 
-def _check_vertices_stable(psys: PolytopicSystem) -> None:
+def _check_vertices_stable(psys: PolytopicSystem | GriddedSystem) -> None:
     for i, v in enumerate(psys.vertices):
         if v.nstates == 0:
             continue
@@ -82,7 +83,7 @@ def _modal_basis(A: np.ndarray) -> np.ndarray:
     return T / np.linalg.norm(T, axis=0)[None, :]
 
 
-def _scaled(psys: PolytopicSystem) -> tuple[list[tuple[np.ndarray, ...]], np.ndarray]:
+def _scaled(psys: PolytopicSystem | GriddedSystem) -> tuple[list[tuple[np.ndarray, ...]], np.ndarray]:
     """The vertices in the coordinates the SDP is solved in, and ``S`` with ``x = S x_scaled``.
 
     Modal coordinates of the mean vertex (:func:`_modal_basis`), then the common diagonal
@@ -100,7 +101,7 @@ def _scaled(psys: PolytopicSystem) -> tuple[list[tuple[np.ndarray, ...]], np.nda
 
 
 def quadratic_hinf(
-    psys: PolytopicSystem,
+    psys: PolytopicSystem | GriddedSystem,
     *,
     solver: str = "CLARABEL",
     lyapunov: str = "quadratic",
@@ -115,8 +116,11 @@ def quadratic_hinf(
 
     Parameters
     ----------
-    psys : PolytopicSystem
-        The polytope; every vertex must be stable.
+    psys : PolytopicSystem or GriddedSystem
+        The polytope; every vertex must be stable. For a GriddedSystem the vertices are its grid
+        points (the quadratic bound then holds for the interpolated model in the whole box);
+        the parameter-dependent forms impose the LMIs at the grid points and check them on the
+        grid refined by its cell midpoints.
     solver : str
         cvxpy conic solver with SDP support (``"CLARABEL"``, ``"SCS"``).
     lyapunov : {"quadratic", "affine", "basis"}
@@ -203,7 +207,7 @@ def quadratic_hinf(
     return gamma, Si.T @ Xs @ Si
 
 
-def _failure(cp, name: str, psys: PolytopicSystem, As: list[np.ndarray], exc: Exception):
+def _failure(cp, name: str, psys: PolytopicSystem | GriddedSystem, As: list[np.ndarray], exc: Exception):
     """The error to raise when the γ SDP gives no certified γ.
 
     Without quadratic stability the γ SDP is only weakly infeasible (γ → ∞, X → 0) and solvers

@@ -18,7 +18,10 @@ SDP re-solved (a cutting-plane loop). Multi-convexity (Apkarian & Tuan 2000) wou
 whose disturbance input depends on p (the SCARA load torque enters through 1/J_L) make that
 block indefinite unless ``S_i B1_i = 0``, which is far more conservative than the grid; the
 grid is also the only finite form that applies to user basis functions. The guarantee is thus
-on the check grid (``RateBoundedResult.check_points``), as in LPVTools' gridded designs.
+on the check grid (``RateBoundedResult.check_points``), as in LPVTools' gridded designs. A
+plant known only on a grid (:class:`~robustctl.lpv.GriddedSystem`, Wu 1995's gridded
+formulation) has the LMIs imposed at its grid points and checked at them and at the cell
+midpoints, where the plant is the multilinear interpolation of its grid neighbours.
 
 The controller at ``(p, ṗ)`` is rebuilt from the explicit formulas of :mod:`._reconstruct`
 with ``M = I``, ``N = I − S R`` (so ``Ṁ = 0``): the transformed data solve the basic LMI with

@@ -640,10 +640,15 @@ def lpv_hinfsyn(
 
     Parameters
     ----------
-    psys_generalized : PolytopicSystem
+    psys_generalized : PolytopicSystem or GriddedSystem
         Generalized plant with inputs ``(w, u)`` and outputs ``(z, y)``; ``u`` are the last
         ``ncon`` inputs and ``y`` the last ``nmeas`` outputs. B2, C2, D12, D21, D22 must be the
-        same at every vertex (after the prefilter, if given).
+        same at every vertex (after the prefilter, if given). A :class:`GriddedSystem` (a model
+        known on a tensor grid) is treated as the polytope of its grid points with its
+        multilinear interpolation weights: the quadratic design then has one controller per
+        grid point, and the rate-bounded forms impose their LMIs at the grid points (``grid``
+        may select a subset) and check them at the grid points and the cell midpoints through
+        the interpolated model, which is what the scheduled controller meets between them.
     nmeas, ncon : int
         Number of measurements and controls.
     solver : str
@@ -671,7 +676,9 @@ def lpv_hinfsyn(
         ``ν``: ``|ṗ_i| ≤ ν_i`` (finite, ≥ 0, one per parameter).
     grid : int or array_like, optional
         Points per axis (default 3, box corners included) or ``(m, k)`` points in the box where
-        the parameter-dependent LMIs are imposed; checked afterwards on a 7-per-axis grid.
+        the parameter-dependent LMIs are imposed; checked afterwards on a 7-per-axis grid. For a
+        GriddedSystem: ``None`` (all grid points, the default) or ``(m, k)`` rows of its
+        ``points`` (the box corners are added).
     basis : sequence of callable, optional
         ``f_k(p) -> float`` for ``lyapunov="basis"`` (Wu 1995; gradients by central differences).
     verbose : bool
