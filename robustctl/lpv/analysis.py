@@ -83,7 +83,9 @@ def _modal_basis(A: np.ndarray) -> np.ndarray:
     return T / np.linalg.norm(T, axis=0)[None, :]
 
 
-def _scaled(psys: PolytopicSystem | GriddedSystem) -> tuple[list[tuple[np.ndarray, ...]], np.ndarray]:
+def _scaled(
+    psys: PolytopicSystem | GriddedSystem,
+) -> tuple[list[tuple[np.ndarray, ...]], np.ndarray]:
     """The vertices in the coordinates the SDP is solved in, and ``S`` with ``x = S x_scaled``.
 
     Modal coordinates of the mean vertex (:func:`_modal_basis`), then the common diagonal
@@ -207,7 +209,8 @@ def quadratic_hinf(
     return gamma, Si.T @ Xs @ Si
 
 
-def _failure(cp, name: str, psys: PolytopicSystem | GriddedSystem, As: list[np.ndarray], exc: Exception):
+def _failure(cp, name: str, psys: PolytopicSystem | GriddedSystem, As: list[np.ndarray],
+             exc: Exception):
     """The error to raise when the γ SDP gives no certified γ.
 
     Without quadratic stability the γ SDP is only weakly infeasible (γ → ∞, X → 0) and solvers
