@@ -86,6 +86,8 @@ def test_interpolation_is_piecewise_linear_between_grid_points():
         ({"a": [0.0, 1.0]}, [ct.ss(-1.0, 1, 1, 0)] * 3, DimensionError, r"shape \(3,\)"),
         ({"a": [0.0, 1.0], "b": [0.0, 1.0]}, [ct.ss(-1.0, 1, 1, 0)] * 2, DimensionError,
          r"grid of shape \(2, 2\)"),
+        ({"a": [0.0, 1.0]}, np.empty((2, 1), dtype=object), DimensionError,
+         r"systems has shape \(2, 1\)"),
         ({"a": [0.0, 1.0]}, [ct.ss(-1.0, 1, 1, 0), ct.ss(-np.eye(2), np.ones((2, 1)),
                                                           np.ones((1, 2)), 0)],
          DimensionError, r"\(states, inputs, outputs\) = \(2, 1, 1\)"),

@@ -118,7 +118,7 @@ def _grid_systems(systems, names, values) -> np.ndarray:
         flat = [systems(np.array(p)) for p in points]
     else:
         found = _nested_shape(systems, len(shape))
-        if found[: len(shape)] != shape:
+        if found != shape:
             raise DimensionError(
                 f"systems has shape {found} but the axes {list(names)} give a grid of shape "
                 f"{shape}; give one StateSpace per grid point (an object ndarray or nested "
@@ -216,8 +216,8 @@ class GriddedSystem:
 
     @property
     def systems(self) -> np.ndarray:
-        """Object ndarray of shape :attr:`shape` holding the grid systems."""
-        return self._systems.reshape(self._shape)
+        """Object ndarray of shape :attr:`shape` holding the grid systems (a copy)."""
+        return self._systems.reshape(self._shape).copy()
 
     def midpoints(self) -> np.ndarray:
         """The grid refined by every cell's midpoints: each axis gets its interval midpoints.
