@@ -18,7 +18,10 @@ SDP re-solved (a cutting-plane loop). Multi-convexity (Apkarian & Tuan 2000) wou
 whose disturbance input depends on p (the SCARA load torque enters through 1/J_L) make that
 block indefinite unless ``S_i B1_i = 0``, which is far more conservative than the grid; the
 grid is also the only finite form that applies to user basis functions. The guarantee is thus
-on the check grid (``RateBoundedResult.check_points``), as in LPVTools' gridded designs.
+on the check grid (``RateBoundedResult.check_points``), as in LPVTools' gridded designs. A
+plant known only on a grid (:class:`~robustctl.lpv.GriddedSystem`, Wu 1995's gridded
+formulation) has the LMIs imposed at its grid points and checked at them and at the cell
+midpoints, where the plant is the multilinear interpolation of its grid neighbours.
 
 The controller at ``(p, ṗ)`` is rebuilt from the explicit formulas of :mod:`._reconstruct`
 with ``M = I``, ``N = I − S R`` (so ``Ṁ = 0``): the transformed data solve the basic LMI with
@@ -41,11 +44,11 @@ from ..plant import Partition
 from ..progress import log_progress
 from ._lmi import check_polytope, common_scaling, cvx, solve, sym
 from ._pdl import (
-    CHECK_GRID,
+    check_grid,
     check_rate_bounds,
-    design_grid,
     grid_points,
     lyapunov_form,
+    model_grid,
     rate_vertices,
 )
 from ._plant import partition, require_constant
@@ -285,11 +288,11 @@ def rate_bounded_hinfsyn(psys, nmeas: int, ncon: int, *, lyapunov: str, rate_bou
     _check_options(backoff, prefilter)
     form = lyapunov_form(psys, lyapunov, basis)
     nu = check_rate_bounds(rate_bounds, psys.nparams, lyapunov)
-    pts = design_grid(form, grid)
+    pts = model_grid(psys, form, grid)
     cp, name = cvx(solver)
     t0 = time.perf_counter()
     verts = partition(psys, nmeas, ncon)
-    require_constant(verts, psys.params)
+    require_constant(verts, psys)
     scale_pts = grid_points(form.lower, form.upper, 2)
     t = common_scaling([(v.A, np.hstack([v.B1, v.B2]), np.vstack([v.C1, v.C2]))
                         for v in _parts_at(psys, verts, scale_pts, np.ones(psys.nstates))])
@@ -303,7 +306,7 @@ def rate_bounded_hinfsyn(psys, nmeas: int, ncon: int, *, lyapunov: str, rate_bou
         except (SolverError, InfeasibleError):
             prob = _Problem(cp, name, psys, verts, form, nu, pts, t)
     _log(verbose, f"rate-bounded gamma* = {gopt:.6g} on {len(prob.pts)} grid points")
-    check_pts = grid_points(form.lower, form.upper, CHECK_GRID)
+    check_pts = check_grid(psys, form)
     eps, rounds = backoff, 0
     for _ in range(_ROUNDS + 8):
         g1, g2 = (1 + eps / 2) * gopt, (1 + eps) * gopt
