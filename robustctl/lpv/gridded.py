@@ -401,6 +401,10 @@ class GriddedSystem:
         """
         return self.at_coordinates(self.coordinates(p))
 
+
+    def system_matrix_at(self, p) -> np.ndarray:
+        """``[[A, B], [C, D]]`` of :meth:`at` as one array (fast: for simulation loops)."""
+        return np.tensordot(self.coordinates(p), self._S, axes=1)
     def sample(self, n: int, *, rng: np.random.Generator) -> np.ndarray:
         """``(n, k)`` uniform random parameters in the grid box."""
         return self._lower + (self._upper - self._lower) * rng.random((n, self.nparams))

@@ -91,7 +91,9 @@ class _Schedule:
         return tuple((1 - w) * M[j] + w * M[j + 1] for M in self.mats)
 
 
-def _closed_loop(psys: PolytopicSystem | GriddedSystem, result, loop: _Loop, p, pdot=None, K=None):
+def _closed_loop(
+    psys: PolytopicSystem | GriddedSystem, result, loop: _Loop, p, pdot=None, K=None
+):
     """``(A_cl, B_cl, C_cl, D_cl)`` of the frozen loop: inputs (r, d), outputs (y, u, e)."""
     S, n = psys.system_matrix_at(p), psys.nstates
     A, B, C, D = S[:n, :n], S[:n, n:], S[n:, :n], S[n:, n:]
