@@ -33,7 +33,7 @@ from ._folder import check_target, has_marker, staged_folder
 from .html import render_html
 from .markdown import render_markdown
 from .script import section_record
-from .section import SectionResult
+from .section import SectionFailed, SectionResult
 
 __all__ = ["REPORT_MARKER", "BuildResult", "Report", "SectionFailed", "package_versions"]
 
@@ -48,15 +48,6 @@ VERSIONED_PACKAGES = (
 )
 
 _ID = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
-
-
-class SectionFailed(RobustCtlError):
-    """A section of a report could not be loaded, raised, or returned something unusable."""
-
-    def __init__(self, section_id: str, cause: BaseException):
-        self.section_id = section_id
-        self.cause = cause
-        super().__init__(f"section {section_id!r} failed: {type(cause).__name__}: {cause}")
 
 
 @dataclass(frozen=True)

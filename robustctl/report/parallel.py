@@ -25,14 +25,12 @@ import time
 import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from ..progress import write_line
 from ._common import figure_names, save_figure_map, save_figures
 from .script import section_record
-
-if TYPE_CHECKING:
-    from .builder import Report
+from .section import SectionFailed
 
 __all__ = ["RemoteSectionError", "run_groups"]
 
@@ -75,15 +73,13 @@ def _sendable(exc: BaseException) -> BaseException:
         return RemoteSectionError(f"{type(exc).__name__}: {exc}")
 
 
-def _section(report: Report, sid: str, tmp: Path, quick: bool, verbose: bool, context):
+def _section(report: Any, sid: str, tmp: Path, quick: bool, verbose: bool, context):
     """(sid, record, summary, pickled figures or None): one section, its figures left to draw.
 
     The figures go to the parent, which draws them while the workers compute (on two cores the
     parent is idle until one worker has no group left); a figure that cannot be pickled is
     drawn here instead.
     """
-    from .builder import SectionFailed
-
     t0 = time.perf_counter()
     result = report.run_section(sid, quick=quick, verbose=verbose, context=context)
     elapsed = time.perf_counter() - t0
@@ -104,8 +100,6 @@ def _section(report: Report, sid: str, tmp: Path, quick: bool, verbose: bool, co
 
 def draw_figures(sid: str, record: dict[str, Any], figures: bytes | None, tmp: Path) -> None:
     """Write a worker's pickled figures of section ``sid`` (in the parent); time them."""
-    from .builder import SectionFailed
-
     if figures is None:
         return
     t0 = time.perf_counter()
@@ -116,11 +110,9 @@ def draw_figures(sid: str, record: dict[str, Any], figures: bytes | None, tmp: P
     record["figures_time_s"] = round(record["figures_time_s"] + time.perf_counter() - t0, 3)
 
 
-def _run_group(report: Report, index: int, sids: Sequence[str], tmp: Path, quick: bool,
+def _run_group(report: Any, index: int, sids: Sequence[str], tmp: Path, quick: bool,
                verbose: bool, channel) -> bool:
     """Run the sections ``sids`` with one context, reporting each; False after a failure."""
-    from .builder import SectionFailed
-
     try:
         context = report.new_context()
         for sid in sids:
@@ -140,7 +132,7 @@ def _run_group(report: Report, index: int, sids: Sequence[str], tmp: Path, quick
     return True
 
 
-def _worker_main(report: Report, tmp: Path, quick: bool, verbose: bool, tasks, channel) -> None:
+def _worker_main(report: Any, tmp: Path, quick: bool, verbose: bool, tasks, channel) -> None:
     """Worker process: run the groups taken from ``tasks`` until it sends ``None``."""
     sys.stderr = _QueueStream(channel)
     while (task := tasks.get()) is not None:
@@ -150,7 +142,7 @@ def _worker_main(report: Report, tmp: Path, quick: bool, verbose: bool, tasks, c
 
 
 def run_groups(
-    report: Report,
+    report: Any,
     groups: Sequence[Sequence[str]],
     tmp: Path,
     *,
@@ -168,8 +160,6 @@ def run_groups(
     :class:`RobustCtlError`.
     """
     from ..errors import RobustCtlError
-    from .builder import SectionFailed
-
     ctx = multiprocessing.get_context("spawn")
     channel, tasks = ctx.Queue(), ctx.Queue()
     for task in enumerate(groups):

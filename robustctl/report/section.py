@@ -16,10 +16,13 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..errors import InvalidOptionError
+from ..errors import InvalidOptionError, RobustCtlError
 from ..progress import log_progress
 
-__all__ = ["DEFAULT_TOLERANCE", "VERDICTS", "Comparison", "SectionResult", "section_logger"]
+__all__ = [
+    "DEFAULT_TOLERANCE", "VERDICTS", "Comparison", "SectionFailed", "SectionResult",
+    "section_logger",
+]
 
 #: Relative tolerance within which our number "meets" a printed reference number, unless the
 #: comparison states its own: 5 %, the scatter expected between two implementations of the same
@@ -157,3 +160,12 @@ def section_logger(section_id: str) -> Callable[[bool, str], None]:
         log_progress(logger, msg, verbose=verbose)
 
     return log
+
+
+class SectionFailed(RobustCtlError):
+    """A section of a report could not be loaded, raised, or returned something unusable."""
+
+    def __init__(self, section_id: str, cause: BaseException):
+        self.section_id = section_id
+        self.cause = cause
+        super().__init__(f"section {section_id!r} failed: {type(cause).__name__}: {cause}")
