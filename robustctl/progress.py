@@ -89,7 +89,26 @@ def log_progress(logger: logging.Logger, message: str, *, verbose: bool) -> None
     path, line, func, _ = logger.findCaller(stacklevel=2)
     record = logger.makeRecord(logger.name, logging.INFO, path, line, "%s", (message,), None, func)
     logger.handle(record)
-    write_line(f"{logger.name}: {message}")
+    if not _shown_on_stderr(logger, record):  # else the application's handler printed it
+        write_line(f"{logger.name}: {message}")
+
+
+def _shown_on_stderr(logger: logging.Logger, record: logging.LogRecord) -> bool:
+    """Whether a handler of the application's logging configuration writes ``record`` on stderr.
+
+    (``logging.basicConfig(level=logging.INFO)`` with ``verbose=True`` would otherwise show each
+    message twice.)
+    """
+    streams = {id(sys.stderr), id(sys.__stderr__)}
+    current: logging.Logger | None = logger
+    while current is not None:
+        for handler in current.handlers:
+            if (isinstance(handler, logging.StreamHandler)
+                    and id(getattr(handler, "stream", None)) in streams
+                    and record.levelno >= handler.level and handler.filter(record)):
+                return True
+        current = current.parent if current.propagate else None
+    return False
 
 
 class Progress:

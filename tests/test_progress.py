@@ -133,6 +133,21 @@ def test_records_at_debug_when_quiet_and_info_when_verbose(caplog, monkeypatch):
     assert pipe.getvalue() == "robustctl.test: loud one\n"
 
 
+def test_an_application_handler_on_stderr_prints_the_message_once(monkeypatch):
+    pipe = _stderr(monkeypatch, _Pipe)
+    handler = logging.StreamHandler(sys.stderr)  # as logging.basicConfig(level=INFO) makes
+    handler.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
+    root = logging.getLogger()
+    root.addHandler(handler)
+    try:
+        log_progress(LOG, "once", verbose=True)
+        handler.setLevel(logging.WARNING)  # this handler does not show INFO: we print it
+        log_progress(LOG, "ours", verbose=True)
+    finally:
+        root.removeHandler(handler)
+    assert pipe.getvalue().splitlines() == ["INFO robustctl.test: once", "robustctl.test: ours"]
+
+
 @pytest.mark.parametrize("total", [-1, 2.5, True, "3"])
 def test_bad_total_is_named(total):
     with pytest.raises(InvalidOptionError, match=r"total must be a non-negative integer.*got"):
