@@ -79,12 +79,29 @@ def _objective(layout, M, theta, g_scale, temp, scale):
     return f, grad, lam, top
 
 
-def _objective_diagonal(layout, M, theta, lin, dsinh, g_scale, temp, scale):
-    """The same for diagonal L (no repeated scalar block): scalings act elementwise."""
+def _value(layout, M, theta, g_scale, temp, scale):
+    """The soft maximum alone, from the eigenvalues only (line-search trials need no gradient)."""
+    if layout.low_c is None:
+        mt, gt = _scaled_diagonal(layout, M, _g_linear(layout, theta)[0], g_scale)
+    else:
+        _, _, _, mt, gt = _scaled(layout, M, theta, g_scale)
+    lam = np.linalg.eigvalsh(_hermitian(mt, gt)) / scale[:, None]
+    top = lam[:, -1]
+    return top + temp * np.log(np.sum(np.exp((lam - top[:, None]) / temp[:, None]), axis=1))
+
+
+def _scaled_diagonal(layout, M, lin, g_scale):
+    """M̃ and G̃ for diagonal L (no repeated scalar block), from the linear parameters."""
     ec = np.exp(lin @ layout.log_c.T)
     er = np.exp(lin @ layout.log_r.T)
     mt = ec[:, :, None] * M / er[:, None, :]
     gt = layout.unpack_g(lin) * g_scale[:, None, None] if layout.has_g else None
+    return mt, gt
+
+
+def _objective_diagonal(layout, M, theta, lin, dsinh, g_scale, temp, scale):
+    """The same for diagonal L (no repeated scalar block): scalings act elementwise."""
+    mt, gt = _scaled_diagonal(layout, M, lin, g_scale)
     f, wmat, lam, top = _softmax(mt, gt, temp, scale)
     k = mt if gt is None else mt - 1j * np.conj(np.swapaxes(gt, -1, -2))
     q = 2.0 * k @ wmat

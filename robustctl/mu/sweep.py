@@ -204,9 +204,28 @@ def _below_nyquist(omega: np.ndarray, dt) -> np.ndarray:
     return w
 
 
+def _solve(layout, M, theta_prev):
+    """Upper bounds of a stack near solved points with parameters ``theta_prev``.
+
+    With diagonal scalings, one cold solve ending in Newton path-following
+    (``upper_bound(..., newton=True)``): on bench/mu.py's 16-block problem it is tighter than
+    the better of a BFGS cold and warm solve, and a warm start from a neighbour's optimum stalls
+    there (up to 1 % above the cold bound at the peak), so ``theta_prev`` is not used. Otherwise
+    the better of a BFGS cold and warm solve (:func:`robustctl.mu.upper.upper_bound_from`).
+    """
+    if _upper.newton_polishes(layout):
+        return _upper.upper_bound(layout, M, newton=True)
+    return _upper.upper_bound_from(layout, M, theta_prev)
+
+
 def _warm_upper(layout, M, stride):
-    """Upper bounds over the stack: every ``stride``-th point cold, the rest warm-started."""
+    """Upper bounds over the stack: every ``stride``-th point cold, the rest warm-started.
+
+    With diagonal scalings every point is solved cold instead, see :func:`_solve`.
+    """
     N = M.shape[0]
+    if _upper.newton_polishes(layout):
+        return _upper.upper_bound(layout, M, newton=True)
     coarse = np.unique(np.r_[np.arange(0, N, stride), N - 1])
     first = _upper.upper_bound(layout, M[coarse], polish=False)
     theta = np.empty((N, layout.n_params))
@@ -260,18 +279,30 @@ def _warm_upper(layout, M, stride):
 
 
 def _refine_peak(layout, evaluate, omega, sol, k, rounds=6):
-    """Zoom on the interval between the neighbours of grid point k; returns (peak, ω)."""
+    """Zoom on the interval between the neighbours of grid point k; returns (peak, ω).
+
+    Each round's ends and middle are points of the round before (the first round's ends are
+    grid points): their bounds are reused, not solved again.
+    """
     lo = edge_lo = omega[max(k - 1, 0)]
     hi = edge_hi = omega[min(k + 1, omega.size - 1)]
     best = (float(sol.upper[k]), float(omega[k]))
+    seen_w = omega[max(k - 1, 0) : k + 2]
+    seen_u = sol.upper[max(k - 1, 0) : k + 2]
     for _ in range(rounds):
         w = np.linspace(lo, hi, 9)
-        res = _upper.upper_bound_from(
-            layout, evaluate(w), np.repeat(sol.theta[k : k + 1], w.size, axis=0)
-        )
-        j = int(np.argmax(res.upper))
-        if res.upper[j] > best[0]:
-            best = (float(res.upper[j]), float(w[j]))
+        dist = np.abs(w[:, None] - seen_w[None, :])
+        known = np.min(dist, axis=1) <= 1e-12 * w
+        u = np.where(known, seen_u[np.argmin(dist, axis=1)], 0.0)
+        new = np.flatnonzero(~known)
+        if new.size:
+            u[new] = _solve(
+                layout, evaluate(w[new]), np.repeat(sol.theta[k : k + 1], new.size, axis=0)
+            ).upper
+            seen_w, seen_u = np.r_[seen_w, w[new]], np.r_[seen_u, u[new]]
+        j = int(np.argmax(u))
+        if u[j] > best[0]:
+            best = (float(u[j]), float(w[j]))
         step = (hi - lo) / 8
         lo, hi = max(w[j] - step, edge_lo), min(w[j] + step, edge_hi)
     return best
@@ -382,7 +413,7 @@ def _peak_lower(layout, M, w, low, evaluate, w_peak, rng):
         val, d = _lower.polish(layout, M[j], low.delta[j])
         cands.append((val, float(w[j]), d))
     Mp = evaluate(np.array([w_peak]))
-    sol = _upper.upper_bound(layout, Mp)
+    sol = _upper.upper_bound(layout, Mp, newton=True)
     lp = _lower.lower_bound(
         layout, Mp, rng=rng, starts=_upper.start_vectors(layout, Mp, sol), restarts=6
     )

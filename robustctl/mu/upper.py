@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._smooth import _STEP_TIERS, _objective, _scaled
+from ._smooth import _STEP_TIERS, _objective, _scaled, _value
 from .layout import Layout
 
 __all__ = [
@@ -47,6 +47,10 @@ _WARM_TEMPERATURES = (1e-4, 1e-6)
 # 40 steps and a second stage at 1e-7, for a third of the time).
 _NEWTON = (1e-6,)
 _NEWTON_ITER = 10
+# ``upper_bound(..., newton=True)`` with diagonal scalings: BFGS at the first temperature only, then
+# Newton path-following at these temperatures, at most _PATH_ITER steps each.
+_PATH = (1e-3, 1e-6)
+_PATH_ITER = 15
 # Box on the parameters: D ratios up to e^{±2·25} and |G̃| up to sinh(15) ≈ 1.6e6 σ̄(M). Optimal
 # scalings at infinity (decoupled blocks) are approached to ~1e-6 relative inside it, and the
 # eigenvalue problems stay well conditioned.
@@ -97,12 +101,15 @@ def _line_search(layout, M, theta, f, g, d, slope, consts, box):
     n, p = theta.shape
     new_t, new_f, new_g = theta.copy(), f.copy(), g.copy()
     todo = np.arange(n)
-    for steps in _STEP_TIERS:
+    for tier, steps in enumerate(_STEP_TIERS):
         m = steps.size
         trial = theta[todo, None, :] + steps[None, :, None] * d[todo, None, :]
         trial = np.clip(trial, -box, box).reshape(-1, p)
         rep = [np.repeat(c[todo], m, axis=0) for c in consts]
-        ft, gt, _, _ = _objective(layout, np.repeat(M[todo], m, axis=0), trial, *rep)
+        if tier == 0:  # the full step is usually taken: its gradient comes with its value
+            ft, gt, _, _ = _objective(layout, np.repeat(M[todo], m, axis=0), trial, *rep)
+        else:  # shorter steps: values only, the gradient at the accepted one below
+            ft = _value(layout, np.repeat(M[todo], m, axis=0), trial, *rep)
         ft = ft.reshape(-1, m)
         ok = ft <= f[todo, None] + 1e-4 * steps[None, :] * slope[todo, None]
         ok &= np.isfinite(ft)
@@ -110,7 +117,13 @@ def _line_search(layout, M, theta, f, g, d, slope, consts, box):
         first = np.argmax(ok, axis=1)
         acc = todo[hit]
         pick = np.flatnonzero(hit) * m + first[hit]
-        new_t[acc], new_f[acc], new_g[acc] = trial[pick], ft.reshape(-1)[pick], gt[pick]
+        new_t[acc] = trial[pick]
+        if tier == 0:
+            new_f[acc], new_g[acc] = ft.reshape(-1)[pick], gt[pick]
+        elif acc.size:
+            new_f[acc], new_g[acc], _, _ = _objective(
+                layout, M[acc], new_t[acc], *[c[acc] for c in consts]
+            )
         todo = todo[~hit]
         if todo.size == 0:
             break
@@ -200,6 +213,7 @@ def upper_bound(
     warm: bool = False,
     max_iter: int = 60,
     polish: bool = True,
+    newton: bool = False,
 ) -> UpperSolution:
     """Minimise the D,G bound for every matrix of the stack ``M`` (N, nc, nr).
 
@@ -215,6 +229,9 @@ def upper_bound(
     theta = osborne_start(layout, M) if theta0 is None else np.array(theta0, dtype=float)
     ones = np.ones(N)
     temps = _WARM_TEMPERATURES if warm else _TEMPERATURES
+    path = newton and newton_polishes(layout)
+    if path:
+        temps = () if warm else temps[:1]
     for tau in temps if layout.n_params else ():
         _, _, lam, _ = _objective(layout, M, theta, ones, ones, ones)
         # μ = 0 is proved once λ_max(H) ≤ 0 (possible with real blocks): stop those matrices.
@@ -225,7 +242,9 @@ def upper_bound(
             layout, M[live], theta[live], ones[live], np.full(live.size, tau), lam[live], max_iter
         )
     _, _, lam, top = _objective(layout, M, theta, ones, ones, ones)
-    if polish and newton_polishes(layout):
+    if path:
+        theta, lam, top = _polish(layout, M, theta, lam, top, ~zero, _PATH, _PATH_ITER)
+    elif polish and newton_polishes(layout):
         theta, lam, top = _polish(layout, M, theta, lam, top, ~zero)
     upper = unit * np.sqrt(np.maximum(lam, 0.0))
     return UpperSolution(upper=upper, theta=theta, g_scale=unit, top=top)
@@ -244,7 +263,7 @@ def polish_upper(layout: Layout, M: np.ndarray, sol: UpperSolution) -> UpperSolu
     return UpperSolution(upper=upper, theta=theta, g_scale=unit, top=top)
 
 
-def _polish(layout, M, theta, lam, top, live):
+def _polish(layout, M, theta, lam, top, live, temps=_NEWTON, max_iter=_NEWTON_ITER):
     """Newton path-following from the BFGS end point; per matrix the smaller λ_max is kept.
 
     BFGS often ends at its iteration budget a few 1e-4 above the minimum; Newton steps with the
@@ -260,7 +279,7 @@ def _polish(layout, M, theta, lam, top, live):
     if layout.has_g:
         box[layout.g_columns] = _G_BOUND
     ones = np.ones(live.size)
-    new = newton_path(layout, M[live], theta[live], _NEWTON, box, max_iter=_NEWTON_ITER)
+    new = newton_path(layout, M[live], theta[live], temps, box, max_iter=max_iter)
     _, _, lam_n, top_n = _objective(layout, M[live], new, ones, ones, ones)
     better = lam_n < lam[live]
     sel = live[better]

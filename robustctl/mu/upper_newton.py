@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._smooth import _STEP_TIERS, _g_linear, _objective
+from ._smooth import _STEP_TIERS, _g_linear, _objective, _value
 from .layout import Layout
 
 __all__ = ["newton_path"]
@@ -177,7 +177,7 @@ def _backtrack(layout, M, y, f, d, slope, temp, scale, box):
         trial = np.clip(y[todo, None, :] + steps[None, :, None] * d[todo, None, :], -box, box)
         trial = trial.reshape(-1, p)
         rep = [np.repeat(c[todo], m, axis=0) for c in (np.ones(n), temp, scale)]
-        ft = _objective(layout, np.repeat(M[todo], m, axis=0), _to_theta(layout, trial), *rep)[0]
+        ft = _value(layout, np.repeat(M[todo], m, axis=0), _to_theta(layout, trial), *rep)
         ft = ft.reshape(-1, m)
         ok = (ft <= f[todo, None] + 1e-4 * steps[None, :] * slope[todo, None]) & np.isfinite(ft)
         hit = np.any(ok, axis=1)
