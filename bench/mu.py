@@ -212,11 +212,13 @@ def many_blocks(points: int, base: str, dkpy_points: int, max_boxes: int) -> Non
     ours = _time_sweep(points)
     old = _base_sweep(base, points)
     rel = (np.array(ours["upper"]) - old["upper"]) / np.array(old["upper"])
+    peak_rel = ours["peak_upper"] / old["peak_upper"] - 1
     print(
         f"  sweep: ours {ours['time']:.2f} s, base {base} {old['time']:.2f} s "
         f"(ratio {old['time'] / ours['time']:.2f}x); peak upper ours {ours['peak_upper']:.6g} "
-        f"base {old['peak_upper']:.6g}; pointwise upper ours vs base: max {rel.max():+.2e}, "
-        f"min {rel.min():+.2e}"
+        f"base {old['peak_upper']:.6g} (ours/base − 1: {peak_rel:+.2e});"
+        f" pointwise upper (ours − base)/base: max {rel.max():+.2e}, min {rel.min():+.2e}, "
+        f"mean {rel.mean():+.2e}"
     )
     w_peak = ours["omega_peak"]
     gap = (ours["peak_upper"] - ours["peak_lower"]) / ours["peak_upper"]
@@ -279,7 +281,7 @@ def main(argv=None) -> None:
     ap.add_argument("--case", choices=("all", "scara", "many"), default="all")
     ap.add_argument("--points", type=int, default=None, help="500 (SCARA), 300 (many blocks)")
     ap.add_argument("--baseline-points", type=int, default=None, help="baseline on a subset")
-    ap.add_argument("--base", default="fdfb0a4", help="commit of the old code (many blocks)")
+    ap.add_argument("--base", default="d8609fd", help="commit of the old code (many blocks)")
     ap.add_argument("--dkpy-points", type=int, default=3, help="dkpy: ~30 s per frequency here")
     ap.add_argument("--max-boxes", type=int, default=256)
     ap.add_argument("--sweep-json", type=int, default=None, help=argparse.SUPPRESS)

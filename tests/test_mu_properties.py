@@ -106,12 +106,13 @@ def test_invariant_under_structured_scalings(spec, seed):
     assert np.all(a.lower <= top) and np.all(b.lower <= top)
 
 
-@pytest.mark.xfail(strict=True, reason="the fast mixed upper bound is converged to ~5e-4, not "
-                   "1e-4, on this three-real-scalar stack (BFGS ends at its iteration budget; "
-                   "the Newton polish of upper_newton leaves 3.1e-4 between M and the scaled M "
-                   "at one frequency, where both lie below the LMI route's bound, whose scalings "
-                   "are boxed: the optimal G is far out; issue 13 part 4): remove this mark when "
-                   "the optimiser converges")
+@pytest.mark.xfail(strict=True, reason="the fast mixed upper bound is converged to ~1e-3, not "
+                   "1e-4, on this three-real-scalar stack (mussv's schedule, BFGS at the first "
+                   "temperature then Newton path-following, leaves 1.2e-3 between M and the "
+                   "scaled M at one frequency, 8.5e-4 above the full BFGS schedule and polish "
+                   "for M, which leave 3.1e-4; both lie below the LMI route's bound, whose "
+                   "scalings are boxed: the optimal G is far out; issue 13 part 4): remove this "
+                   "mark when the optimiser converges")
 def test_upper_bound_invariance_on_three_real_scalars_is_converged():
     # found by hypothesis (seed 1): at two of 16 frequencies the upper bound of the scaled M
     # differs from M's by 4.5e-4 and 1e-4 relative; the LMI route differs from the fast bound

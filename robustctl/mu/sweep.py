@@ -1,8 +1,11 @@
 """μ over frequency: :func:`mussv` and its result :class:`MuResult`.
 
-The upper bound is solved on every ``stride``-th grid point first; the points in between start from
-the scalings of their nearest solved neighbour (warm start, fewer soft-max stages); all points of a
-pass advance together in one vectorised optimisation. :attr:`MuResult.peak_gap` tells how far
+With diagonal scalings (no repeated scalar block) the upper bound of every grid point is one cold
+solve, BFGS at the first soft-max temperature then Newton path-following
+(``upper_bound(..., newton=True)``), all points advancing together in one vectorised optimisation.
+Otherwise it is solved on every ``stride``-th grid point first and the points in between keep the
+better of a cold solve and one started from the scalings of their nearest solved neighbour (warm
+start, fewer soft-max stages). :attr:`MuResult.peak_gap` tells how far
 apart the peak's bounds are; :func:`robustctl.mu.mu_branch_and_bound` tightens them at one
 frequency. Lower bounds start from the upper bound's
 worst direction at each frequency plus seeded random starts. For a system, the peak of the upper
@@ -337,7 +340,9 @@ def mussv(
     restarts, seed : int
         Random starts of the lower-bound power iteration and their seed.
     stride : int
-        Spacing of the cold-started points; the others are warm-started from them.
+        With a repeated scalar block: spacing of the points solved first; the others are also
+        warm-started from them. (With diagonal scalings every point is solved cold: warm starts
+        stall there on real blocks.)
     verbose : bool
         Print the result's summary and time on stderr (logger ``robustctl.mu``).
 

@@ -16,7 +16,10 @@ BFGS on the soft maximum ``t·log Σ exp(λ_i/t)`` with the temperature t lowere
 matrix of the stack advancing in the same vectorised step. Starting point: Osborne balancing of
 the block norms. Any (D, G) gives a valid bound, so the returned bound is λ_max at the final point.
 With diagonal scalings (no repeated scalar block) the BFGS point is then polished by Newton steps
-with the exact Hessian (:mod:`robustctl.mu.upper_newton`), kept only where the bound drops.
+with the exact Hessian (:mod:`robustctl.mu.upper_newton`), kept only where the bound drops; with
+``newton=True`` (the frequency sweep's schedule) BFGS runs at the first temperature only and
+Newton path-following does the rest, which on bench/mu.py's 16-block problem is tighter than the
+full BFGS schedule with the polish, at about 70 % of its cost.
 """
 
 from __future__ import annotations
@@ -48,7 +51,11 @@ _WARM_TEMPERATURES = (1e-4, 1e-6)
 _NEWTON = (1e-6,)
 _NEWTON_ITER = 10
 # ``upper_bound(..., newton=True)`` with diagonal scalings: BFGS at the first temperature only, then
-# Newton path-following at these temperatures, at most _PATH_ITER steps each.
+# Newton path-following at these temperatures, at most _PATH_ITER steps each. On bench/mu.py's
+# 16-block problem (300 frequencies), against the better of a cold and a warm BFGS solve with the
+# polish: 7e-5 lower on average, at most 9.3e-5 higher. (1e-4, 1e-6) or 10 steps end 1e-4 higher
+# at the peak's grid point; 40 or 30 BFGS steps before Newton up to 1.8e-3 or 3.6e-3 higher,
+# Newton from the Osborne start up to 4.3e-3 higher.
 _PATH = (1e-3, 1e-6)
 _PATH_ITER = 15
 # Box on the parameters: D ratios up to e^{±2·25} and |G̃| up to sinh(15) ≈ 1.6e6 σ̄(M). Optimal
@@ -220,6 +227,10 @@ def upper_bound(
     Each matrix is divided by its σ̄ first, so the computation for αM (α > 0) is that for M.
     With diagonal scalings the BFGS result is polished by Newton steps (:func:`polish_upper`)
     unless ``polish=False`` (a caller choosing between several solves polishes the chosen one).
+    With diagonal scalings and ``newton=True``, BFGS runs at the first temperature only (none
+    when ``warm``) and Newton path-following at the temperatures ``_PATH`` replaces the other
+    stages and the polish (kept per matrix only where it lowers λ_max); without diagonal
+    scalings ``newton`` has no effect. Either way the bound is λ_max at the returned scalings.
     """
     N = M.shape[0]
     sig = np.linalg.norm(M, ord=2, axis=(1, 2))

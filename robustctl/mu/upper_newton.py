@@ -18,7 +18,9 @@ Measured on bench/mu.py's 16-block problem: from the BFGS end point Newton lower
 to 0.9 % (BFGS stops at its iteration budget); from a cold (Osborne) start or after a large drop in
 temperature its quadratic model is poor near the nonsmooth optimum and many steps are rejected, so
 per matrix it costs more than BFGS there. Hence its use: a polish after BFGS, whose result is kept
-only where it is lower (:func:`robustctl.mu.upper.polish_upper`).
+only where it is lower (:func:`robustctl.mu.upper.polish_upper`), or, in frequency sweeps, the
+path from the end of the first BFGS stage (temperature 1e-2) on (``upper_bound(...,
+newton=True)``), where its model already holds.
 """
 
 from __future__ import annotations
