@@ -18,14 +18,16 @@ Measured on bench/mu.py's 16-block problem: from the BFGS end point Newton lower
 to 0.9 % (BFGS stops at its iteration budget); from a cold (Osborne) start or after a large drop in
 temperature its quadratic model is poor near the nonsmooth optimum and many steps are rejected, so
 per matrix it costs more than BFGS there. Hence its use: a polish after BFGS, whose result is kept
-only where it is lower (:func:`robustctl.mu.upper.polish_upper`).
+only where it is lower (:func:`robustctl.mu.upper.polish_upper`), or, in frequency sweeps, the
+path from the end of the first BFGS stage (temperature 1e-2) on (``upper_bound(...,
+newton=True)``), where its model already holds.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ._smooth import _STEP_TIERS, _g_linear, _objective
+from ._smooth import _STEP_TIERS, _g_linear, _objective, _value
 from .layout import Layout
 
 __all__ = ["newton_path"]
@@ -177,7 +179,7 @@ def _backtrack(layout, M, y, f, d, slope, temp, scale, box):
         trial = np.clip(y[todo, None, :] + steps[None, :, None] * d[todo, None, :], -box, box)
         trial = trial.reshape(-1, p)
         rep = [np.repeat(c[todo], m, axis=0) for c in (np.ones(n), temp, scale)]
-        ft = _objective(layout, np.repeat(M[todo], m, axis=0), _to_theta(layout, trial), *rep)[0]
+        ft = _value(layout, np.repeat(M[todo], m, axis=0), _to_theta(layout, trial), *rep)
         ft = ft.reshape(-1, m)
         ok = (ft <= f[todo, None] + 1e-4 * steps[None, :] * slope[todo, None]) & np.isfinite(ft)
         hit = np.any(ok, axis=1)
