@@ -221,6 +221,20 @@ def _solve(layout, M, theta_prev):
     return _upper.upper_bound_from(layout, M, theta_prev)
 
 
+def _solve_tight(layout, M, theta_prev):
+    """The smaller bound of :func:`_solve` and of a BFGS cold and warm solve, point by point.
+
+    For the peak, which the margins come from: on real blocks the Newton schedule alone can end
+    above the BFGS pair (the SCARA RS peak with two real scalars: 6e-5 above its lower bound,
+    where the pair meets it to 1e-8), and any scalings give a valid bound.
+    """
+    if not _upper.newton_polishes(layout):
+        return _upper.upper_bound_from(layout, M, theta_prev).upper
+    fast = _upper.upper_bound(layout, M, newton=True)
+    pair = _upper.upper_bound_from(layout, M, theta_prev)
+    return np.minimum(fast.upper, pair.upper)
+
+
 def _warm_upper(layout, M, stride):
     """Upper bounds over the stack: every ``stride``-th point cold, the rest warm-started.
 
@@ -285,7 +299,8 @@ def _refine_peak(layout, evaluate, omega, sol, k, rounds=6):
     """Zoom on the interval between the neighbours of grid point k; returns (peak, ω).
 
     Each round's ends and middle are points of the round before (the first round's ends are
-    grid points): their bounds are reused, not solved again.
+    grid points): their bounds are reused, not solved again. The new points get the tighter
+    of both upper-bound schedules (:func:`_solve_tight`).
     """
     lo = edge_lo = omega[max(k - 1, 0)]
     hi = edge_hi = omega[min(k + 1, omega.size - 1)]
@@ -299,9 +314,9 @@ def _refine_peak(layout, evaluate, omega, sol, k, rounds=6):
         u = np.where(known, seen_u[np.argmin(dist, axis=1)], 0.0)
         new = np.flatnonzero(~known)
         if new.size:
-            u[new] = _solve(
+            u[new] = _solve_tight(
                 layout, evaluate(w[new]), np.repeat(sol.theta[k : k + 1], new.size, axis=0)
-            ).upper
+            )
             seen_w, seen_u = np.r_[seen_w, w[new]], np.r_[seen_u, u[new]]
         j = int(np.argmax(u))
         if u[j] > best[0]:
