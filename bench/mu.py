@@ -250,6 +250,9 @@ def many_blocks(points: int, base: str, dkpy_points: int, max_boxes: int) -> Non
         real,
         max_boxes,
     )
+    if dkpy_points < 1:
+        print("  dkpy comparison: skipped (--dkpy-points 0)")
+        return
     try:
         import dkpy
     except ImportError:
