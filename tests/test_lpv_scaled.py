@@ -52,3 +52,25 @@ def test_mixed_sensitivity_with_a_slow_weight_pole(pole):
     assert res.gamma <= res.gamma_opt * (1 + res.backoff) * (1 + 1e-9) or (
         "a-posteriori check raised gamma" in res.conditioning)
     assert "explicit formulas" in res.conditioning
+
+
+@pytest.mark.parametrize("pole", [1.0, 1e-2, 1e-3])
+def test_a_balancing_pass_that_ends_higher_is_not_kept(pole):
+    # 1/(s+1) with W_p = 1/(s + pole), W_u = 0.1: the γ-optimal S is unbounded along the weight
+    # state, and the first balancing pass ended the solver at γ* 0.3166 against 0.2759 (pole 1)
+    # before; the design failed outright on two such vertices
+    P = augw(ct.ss(-1.0, 1.0, 1.0, 0.0), ct.tf([1.0], [1.0, pole]), ct.tf([0.1], [1.0]))
+    _check(P, hinfsyn(P, 1, 1, rtol=1e-6).gamma, 1)
+
+
+def test_two_vertices_of_that_plant_give_a_certified_design():
+    def plant(a):
+        return augw(ct.ss(-a, 1.0, 1.0, 0.0), ct.tf([1.0], [1.0, 1e-2]), ct.tf([0.1], [1.0]))
+
+    res = lpv_hinfsyn(PolytopicSystem([plant(1.0), plant(2.0)], [[1.0], [2.0]]), 1, 1)
+    worst = max(hinfsyn(plant(a), 1, 1, rtol=1e-6).gamma for a in (1.0, 2.0))
+    assert worst * (1 - 1e-6) <= res.gamma_opt <= res.gamma
+    for a in (1.0, 1.5, 2.0):
+        cl = lft_lower(plant(a), res.controller_at([a]))
+        assert np.all(np.linalg.eigvals(cl.A).real < 0)
+        assert hinf_norm(cl).value <= res.gamma * (1 + 1e-6)

@@ -93,12 +93,13 @@ class LPVResult(Summarized):
 
     def _summary(self) -> Summary:
         k = len(self.vertex_controllers)
+        gridded = isinstance(self.plant, GriddedSystem)
+        point = ("grid point", "grid points") if gridded else ("vertex", "vertices")
         return Summary(
-            "polytopic LPV synthesis",
+            "gridded LPV synthesis" if gridded else "polytopic LPV synthesis",
             f"γ = {num(self.gamma)} (LMI optimum {num(self.gamma_opt)}), {k} "
-            f"{'vertex' if k == 1 else 'vertices'}, "
-            f"controller order {self.order}",
-            (("γ per vertex", f"{num(np.min(self.vertex_gammas))} … "
+            f"{point[k != 1]}, controller order {self.order}",
+            ((f"γ per {point[0]}", f"{num(np.min(self.vertex_gammas))} … "
                               f"{num(np.max(self.vertex_gammas))}"),
              ("back-off", f"ε = {num(self.backoff, 3)}: {self.conditioning}"),
              ("channels", f"{self.nmeas} measurements, {self.ncon} controls"),

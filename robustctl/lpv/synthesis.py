@@ -74,6 +74,8 @@ _BOUNDS = (None, 1e6, 1e5, 1e4)
 # Balancing passes of the γ-optimal SDP, and the residual imbalance (diag R vs diag S) accepted.
 _PASSES = 4
 _BALANCED = 3.0
+# LMI violation (relative to the size of its terms) below which a γ-optimal (R, S) counts as solved.
+_SOLVED_RTOL = 1e-6
 # The central point of the back-off is solved at (1 + _CENTRE) γ*.
 _CENTRE = 1.0
 # Explicit vertex controllers with a pole faster than _SPEED x the plant's fastest are replaced by
@@ -280,6 +282,7 @@ def _balanced_optimum(cp, name, verts, params, verbose):
     """
     t = common_scaling([(v.A, np.hstack([v.B1, v.B2]), np.vstack([v.C1, v.C2])) for v in verts])
     R, S, g, rho = _optimal_rs(cp, name, [v.scaled(t) for v in verts], params, verbose)
+    solved = [(t, R, S, g, rho)]
     for k in range(1, _PASSES):
         r, q = np.diag(R), np.diag(S)
         if not (np.all(r > 0) and np.all(q > 0)):
@@ -299,10 +302,57 @@ def _balanced_optimum(cp, name, verts, params, verbose):
             _log(verbose, f"balancing pass {k}: state scaling corrected by up to "
                           f"{np.max(np.maximum(step, 1 / step)):.3g}")
             t, (R, S, g, rho) = t * step, out
+            solved.append((t, R, S, g, rho))
             break
         else:
             break
-    return t, R, S, g, rho
+    return _best_solved(verts, solved, verbose)
+
+
+def _lmi_violation(verts, t, R, S, g) -> float:
+    """Largest violation of the synthesis LMIs by ``(R, S, γ)`` in the coordinates ``t``.
+
+    Relative to the size of the terms of each LMI (so that it can be compared across state
+    scalings): positive values are violations, ``≤ _SOLVED_RTOL`` counts as solved.
+    """
+    worst = -np.inf
+    for v in (u.scaled(t) for u in verts):
+        NR, NS = _bases(v)
+        p1, m1 = v.D11.shape
+        for X, A, B, C, D, N, k in ((R, v.A, v.B1, v.C1, v.D11, NR, m1),
+                                    (S, v.A.T, v.C1.T, v.B1.T, v.D11.T, NS, p1)):
+            q = C.shape[0]
+            terms = [A @ X, X @ C.T, B, D, g * np.eye(max(q, k))]
+            L = np.block([[A @ X + X @ A.T, X @ C.T, B],
+                          [C @ X, -g * np.eye(q), D],
+                          [B.T, D.T, -g * np.eye(k)]])
+            W = sla.block_diag(N, np.eye(k))
+            M = W.T @ L @ W
+            size = max(np.abs(T).max() for T in terms)
+            worst = max(worst, np.linalg.eigvalsh((M + M.T) / 2)[-1] / size)
+    n = R.shape[0]
+    C = np.block([[R, np.eye(n)], [np.eye(n), S]])
+    return max(worst, -np.linalg.eigvalsh((C + C.T) / 2)[0] / max(np.abs(C).max(), 1.0))
+
+
+def _best_solved(verts, solved, verbose):
+    """The smallest γ* among the balancing passes whose (R, S) satisfy the LMIs.
+
+    γ* does not depend on the state coordinates, so passes that disagree were not all solved to
+    the optimum: near an unbounded optimum (``S → ∞`` along a weight state) a balancing step can
+    end the solver at a γ* 15 % above the one it had (a first-order mixed-sensitivity plant with
+    ``W_u = 0.1``: 0.2759 → 0.3166), and a stalled solve can end below it at an infeasible
+    point. The last pass is kept when none satisfies the LMIs (the back-off and the
+    a-posteriori check then decide).
+    """
+    ok = [c for c in solved if _lmi_violation(verts, *c[:4]) <= _SOLVED_RTOL]
+    if not ok:
+        return solved[-1]
+    best = min(ok, key=lambda c: c[3])
+    if best is not solved[-1]:
+        _log(verbose, f"gamma* = {best[3]:.6g} of an earlier balancing pass kept (the last "
+                      f"pass ended at {solved[-1][3]:.6g})")
+    return best
 
 
 def _backoff(cp, name, verts, params, gamma1: float) -> tuple[np.ndarray, np.ndarray, float, str]:
