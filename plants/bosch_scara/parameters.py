@@ -159,7 +159,10 @@ def link_inertia(joint: int = 1, theta2: float | None = None) -> float:
     return float(M[0, 0] if joint == 1 else M[1, 1])
 
 
+@lru_cache(maxsize=2)
 def _jl_parameter(joint: int) -> Parameter:
+    # cached: two robot-core evaluations per call made parameters() cost 2 ms, and the LPV
+    # trajectories call it at every integrator step (Parameter is frozen, so sharing is safe)
     if joint == 1:
         hi, lo = link_inertia(1, 0.0), link_inertia(1, math.pi / 2)
         source = (

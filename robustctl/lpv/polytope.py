@@ -357,8 +357,9 @@ class PolytopicSystem:
             If ``p`` lies outside the polytope.
         """
         q = self._as_param(p)
-        scale = np.maximum(np.abs(self.lower), np.abs(self.upper)) + (self.upper - self.lower)
-        if np.any(q < self.lower - _GEOM_TOL * scale) or np.any(q > self.upper + _GEOM_TOL * scale):
+        lower, upper = self.lower, self.upper  # once: simulations call this per step
+        scale = np.maximum(np.abs(lower), np.abs(upper)) + (upper - lower)
+        if np.any(q < lower - _GEOM_TOL * scale) or np.any(q > upper + _GEOM_TOL * scale):
             raise self._outside(q)
         if self._box is not None:
             lo, hi, bits = self._box

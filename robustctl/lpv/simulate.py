@@ -81,7 +81,9 @@ class _Schedule:
     """
 
     def __init__(self, result, p_of_t, t: np.ndarray, h: float):
-        mats = [result.controller_matrices(p_of_t(tt), _rate(p_of_t, tt, h)) for tt in t]
+        self.pdot = np.array([_rate(p_of_t, tt, h) for tt in t])
+        mats = [result.controller_matrices(p_of_t(tt), pd) for tt, pd in zip(t, self.pdot,
+                                                                          strict=True)]
         self.t = t
         self.mats = [np.stack([m[k] for m in mats]) for k in range(4)]
 
@@ -205,13 +207,21 @@ def simulate_lpv(
     def gain(tt):
         return None if sched is None else sched(tt)
 
+    last: dict = {}
+
+    def frozen(tt):
+        # Radau asks for the Jacobian at the time of its last right-hand side: one loop serves both
+        if last.get("t") != tt:
+            last["t"], last["loop"] = tt, _closed_loop(psys, result, loop, p_of_t(tt), K=gain(tt))
+        return last["loop"]
+
     def rhs(tt, z):
-        Acl, Bcl, _, _ = _closed_loop(psys, result, loop, p_of_t(tt), K=gain(tt))
+        Acl, Bcl, _, _ = frozen(tt)
         v = np.concatenate([np.atleast_1d(r_of_t(tt)), np.atleast_1d(dfun(tt))]).astype(float)
         return Acl @ z + Bcl @ v
 
     def jac(tt, z):
-        return _closed_loop(psys, result, loop, p_of_t(tt), K=gain(tt))[0]
+        return frozen(tt)[0]
 
     nz = psys.nstates + _controller(result, p_of_t(t[0]), None)[0].shape[0]
     sol = solve_ivp(
@@ -228,7 +238,7 @@ def _outputs(psys, result, loop, t, Z, p_of_t, r_of_t, dfun, h, sched) -> dict[s
     R = _signal(r_of_t, t, ny, "r_of_t")
     Dd = _signal(dfun, t, loop.d.size, "d_of_t") if loop.d.size else np.zeros((t.size, 0))
     out = np.empty((t.size, 2 * ny + nu))
-    Pd = np.array([_rate(p_of_t, tt, h) for tt in t])
+    Pd = np.array([_rate(p_of_t, tt, h) for tt in t]) if sched is None else sched.pdot
     for j in range(t.size):
         K = None if sched is None else tuple(M[j] for M in sched.mats)
         _, _, Ccl, Dcl = _closed_loop(psys, result, loop, P[j], K=K)

@@ -36,18 +36,22 @@ def _rot(R: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Cross product over the first (component) axis, broadcasting the rest."""
-    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
+    # np.array of the unpacked components: np.stack's checks cost more than the arithmetic on
+    # the small batches of a simulation step (same values)
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
 def _plus_z(v: np.ndarray, s) -> np.ndarray:
     """v + (0, 0, s)."""
-    return np.stack([v[0], v[1], v[2] + s])
+    return np.array([v[0], v[1], v[2] + s])
 
 
 def _cross_z(w: np.ndarray, s) -> np.ndarray:
     """w × (0, 0, s)."""
-    return np.stack([w[1] * s, -w[0] * s, np.zeros_like(w[2] * s)])
+    a = w[1] * s
+    return np.array([a, -w[0] * s, np.zeros_like(a)])
 
 
 def _forward(p: _Params, Rt: np.ndarray, pstar: np.ndarray, qd, qdd, vd0) -> tuple:
