@@ -43,6 +43,12 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
+def _inertia_times(I: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """``I @ w`` for a 3×3 ``I`` and w (3, N, K): ``np.tensordot(I, w, axes=1)`` without its
+    axis bookkeeping (the same ``np.dot`` call, so the same values)."""
+    return np.dot(I, w.reshape(3, -1)).reshape(w.shape)
+
+
 def _plus_z(v: np.ndarray, s) -> np.ndarray:
     """v + (0, 0, s)."""
     return np.array([v[0], v[1], v[2] + s])
@@ -77,10 +83,10 @@ def _forward(p: _Params, Rt: np.ndarray, pstar: np.ndarray, qd, qdd, vd0) -> tup
             vd = vd + _cross(w, _cross(w, ps))
         r = p.com[i][:, None, None]
         vc = vd + _cross(wd, r)
-        Iw = np.tensordot(p.inertia[i], wd, axes=1)
+        Iw = _inertia_times(p.inertia[i], wd)
         if qd is not None:
             vc = vc + _cross(w, _cross(w, r))
-            Iw = Iw + _cross(w, np.tensordot(p.inertia[i], w, axes=1))
+            Iw = Iw + _cross(w, _inertia_times(p.inertia[i], w))
         F.append(p.mass[i] * vc)
         Nm.append(Iw)
     return F, Nm
