@@ -15,6 +15,7 @@ from a linear program.
 
 from __future__ import annotations
 
+import functools
 import itertools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -299,6 +300,12 @@ class PolytopicSystem:
         """Whether the vertex parameters are the corners of an axis-aligned box."""
         return self._box is not None
 
+    @functools.cached_property
+    def _bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        # the vertex parameters are read-only, so their box is computed once (simulations ask
+        # for coordinates at every step)
+        return self._params.min(axis=0), self._params.max(axis=0)
+
     @property
     def lower(self) -> np.ndarray:
         """Lower corner of the parameters' bounding box."""
@@ -357,7 +364,7 @@ class PolytopicSystem:
             If ``p`` lies outside the polytope.
         """
         q = self._as_param(p)
-        lower, upper = self.lower, self.upper  # once: simulations call this per step
+        lower, upper = self._bounds
         scale = np.maximum(np.abs(lower), np.abs(upper)) + (upper - lower)
         if np.any(q < lower - _GEOM_TOL * scale) or np.any(q > upper + _GEOM_TOL * scale):
             raise self._outside(q)
@@ -412,7 +419,8 @@ class PolytopicSystem:
 
     def system_matrix_at(self, p) -> np.ndarray:
         """``[[A, B], [C, D]]`` of :meth:`at` as one array (fast: for simulation loops)."""
-        return np.tensordot(self.coordinates(p), self._S, axes=1)
+        S = self._S  # np.tensordot(alpha, S, axes=1) is this np.dot, without the bookkeeping
+        return np.dot(self.coordinates(p), S.reshape(S.shape[0], -1)).reshape(S.shape[1:])
 
     def sample(self, n: int, *, rng: np.random.Generator) -> np.ndarray:
         """``(n, k)`` random parameters in the polytope (Dirichlet-uniform vertex weights).

@@ -119,8 +119,9 @@ def _closed_loop(
     Ur, Ud = M @ Dk, -M @ Dk @ Dd
     E = np.hstack([-C, np.zeros((ny, nk))]) - Du @ U
     Er, Ed = np.eye(ny) - Du @ Ur, -Dd - Du @ Ud
-    Acl = np.block([[A, np.zeros((n, nk))], [np.zeros((nk, n)), Ak]])
-    Acl += np.vstack([Bu @ U, Bk @ E])
+    Acl = np.vstack([Bu @ U, Bk @ E])  # + diag(A, Ak): added in place (np.block is slow)
+    Acl[:n, :n] += A
+    Acl[n:, n:] += Ak
     Bcl = np.vstack([np.hstack([Bu @ Ur, Bd + Bu @ Ud]), np.hstack([Bk @ Er, Bk @ Ed])])
     Y = np.hstack([C, np.zeros((ny, nk))]) + Du @ U
     Ccl = np.vstack([Y, U, E])
