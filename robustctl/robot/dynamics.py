@@ -99,12 +99,13 @@ def rne_core(p: _Params, q: np.ndarray, qd: np.ndarray | None, qdd: np.ndarray, 
     acceleration, ``−gravity`` (3,). Internally vectors are stored component-first, (3, N, K).
     """
     A = link_transforms(p, q)
-    Rm = np.ascontiguousarray(np.moveaxis(A[..., :3, :3], (2, 3), (0, 1)))  # (3, 3, N, n)
+    # transposes rather than np.moveaxis (the same views, without its argument normalisation)
+    Rm = np.ascontiguousarray(A[..., :3, :3].transpose(2, 3, 0, 1))  # (3, 3, N, n)
     Rt = np.ascontiguousarray(np.swapaxes(Rm, 0, 1))
     d = p.R * p.d_dh + p.T * (q + p.offset)
     pstar = np.stack([np.broadcast_to(p.a, d.shape), d * np.sin(p.alpha), d * np.cos(p.alpha)])
-    qdd_c = np.moveaxis(qdd, -1, 0)  # (n, N, K)
-    qd_c = None if qd is None else np.moveaxis(qd, -1, 0)
+    qdd_c = qdd.transpose(2, 0, 1)  # (n, N, K)
+    qd_c = None if qd is None else qd.transpose(2, 0, 1)
     F, Nm = _forward(p, Rt, pstar, qd_c, qdd_c, vd0)
     N, K = qdd.shape[:2]
     f = np.zeros((3, N, K))
