@@ -36,18 +36,28 @@ def _rot(R: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Cross product over the first (component) axis, broadcasting the rest."""
-    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
+    # np.array of the unpacked components: np.stack's checks cost more than the arithmetic on
+    # the small batches of a simulation step (same values)
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
+def _inertia_times(I: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """``I @ w`` for a 3×3 ``I`` and w (3, N, K): ``np.tensordot(I, w, axes=1)`` without its
+    axis bookkeeping (the same ``np.dot`` call, so the same values)."""
+    return np.dot(I, w.reshape(3, -1)).reshape(w.shape)
 
 
 def _plus_z(v: np.ndarray, s) -> np.ndarray:
     """v + (0, 0, s)."""
-    return np.stack([v[0], v[1], v[2] + s])
+    return np.array([v[0], v[1], v[2] + s])
 
 
 def _cross_z(w: np.ndarray, s) -> np.ndarray:
     """w × (0, 0, s)."""
-    return np.stack([w[1] * s, -w[0] * s, np.zeros_like(w[2] * s)])
+    a = w[1] * s
+    return np.array([a, -w[0] * s, np.zeros_like(a)])
 
 
 def _forward(p: _Params, Rt: np.ndarray, pstar: np.ndarray, qd, qdd, vd0) -> tuple:
@@ -73,10 +83,10 @@ def _forward(p: _Params, Rt: np.ndarray, pstar: np.ndarray, qd, qdd, vd0) -> tup
             vd = vd + _cross(w, _cross(w, ps))
         r = p.com[i][:, None, None]
         vc = vd + _cross(wd, r)
-        Iw = np.tensordot(p.inertia[i], wd, axes=1)
+        Iw = _inertia_times(p.inertia[i], wd)
         if qd is not None:
             vc = vc + _cross(w, _cross(w, r))
-            Iw = Iw + _cross(w, np.tensordot(p.inertia[i], w, axes=1))
+            Iw = Iw + _cross(w, _inertia_times(p.inertia[i], w))
         F.append(p.mass[i] * vc)
         Nm.append(Iw)
     return F, Nm
@@ -89,12 +99,13 @@ def rne_core(p: _Params, q: np.ndarray, qd: np.ndarray | None, qdd: np.ndarray, 
     acceleration, ``−gravity`` (3,). Internally vectors are stored component-first, (3, N, K).
     """
     A = link_transforms(p, q)
-    Rm = np.ascontiguousarray(np.moveaxis(A[..., :3, :3], (2, 3), (0, 1)))  # (3, 3, N, n)
+    # transposes rather than np.moveaxis (the same views, without its argument normalisation)
+    Rm = np.ascontiguousarray(A[..., :3, :3].transpose(2, 3, 0, 1))  # (3, 3, N, n)
     Rt = np.ascontiguousarray(np.swapaxes(Rm, 0, 1))
     d = p.R * p.d_dh + p.T * (q + p.offset)
     pstar = np.stack([np.broadcast_to(p.a, d.shape), d * np.sin(p.alpha), d * np.cos(p.alpha)])
-    qdd_c = np.moveaxis(qdd, -1, 0)  # (n, N, K)
-    qd_c = None if qd is None else np.moveaxis(qd, -1, 0)
+    qdd_c = qdd.transpose(2, 0, 1)  # (n, N, K)
+    qd_c = None if qd is None else qd.transpose(2, 0, 1)
     F, Nm = _forward(p, Rt, pstar, qd_c, qdd_c, vd0)
     N, K = qdd.shape[:2]
     f = np.zeros((3, N, K))
