@@ -224,15 +224,20 @@ def _solve(layout, M, theta_prev):
 def _solve_tight(layout, M, theta_prev):
     """The smaller bound of :func:`_solve` and of a BFGS cold and warm solve, point by point.
 
-    For the peak, which the margins come from: on real blocks the Newton schedule alone can end
-    above the BFGS pair (the SCARA RS peak with two real scalars: 6e-5 above its lower bound,
-    where the pair meets it to 1e-8), and any scalings give a valid bound.
+    For the peak when its bounds disagree by more than ``_GAP``: on real blocks the Newton
+    schedule alone can end above the BFGS pair (the SCARA RS peak with two real scalars: 6e-5
+    above its lower bound, where the pair meets it to 1e-8), and any scalings give a valid
+    bound. It costs about twice the Newton schedule alone, hence not used everywhere.
     """
     if not _upper.newton_polishes(layout):
         return _upper.upper_bound_from(layout, M, theta_prev).upper
     fast = _upper.upper_bound(layout, M, newton=True)
     pair = _upper.upper_bound_from(layout, M, theta_prev)
     return np.minimum(fast.upper, pair.upper)
+
+
+# Relative gap between the peak's bounds above which the peak is refined again with _solve_tight.
+_GAP = 1e-6
 
 
 def _warm_upper(layout, M, stride):
@@ -295,12 +300,18 @@ def _warm_upper(layout, M, stride):
     return _upper.UpperSolution(upper=upper, theta=theta, g_scale=gsc, top=top)
 
 
-def _refine_peak(layout, evaluate, omega, sol, k, rounds=6):
+def _solve_upper(layout, M, theta_prev):
+    """:func:`_solve`'s bounds alone."""
+    return _solve(layout, M, theta_prev).upper
+
+
+def _refine_peak(layout, evaluate, omega, sol, k, solve, rounds=6):
     """Zoom on the interval between the neighbours of grid point k; returns (peak, ω).
 
     Each round's ends and middle are points of the round before (the first round's ends are
-    grid points): their bounds are reused, not solved again. The new points get the tighter
-    of both upper-bound schedules (:func:`_solve_tight`).
+    grid points): their bounds are reused, not solved again. ``solve(layout, M, theta_prev)``
+    gives the new points' bounds (:func:`_solve_upper`, or :func:`_solve_tight` when the
+    bounds disagree at the peak found with it).
     """
     lo = edge_lo = omega[max(k - 1, 0)]
     hi = edge_hi = omega[min(k + 1, omega.size - 1)]
@@ -314,7 +325,7 @@ def _refine_peak(layout, evaluate, omega, sol, k, rounds=6):
         u = np.where(known, seen_u[np.argmin(dist, axis=1)], 0.0)
         new = np.flatnonzero(~known)
         if new.size:
-            u[new] = _solve_tight(
+            u[new] = solve(
                 layout, evaluate(w[new]), np.repeat(sol.theta[k : k + 1], new.size, axis=0)
             )
             seen_w, seen_u = np.r_[seen_w, w[new]], np.r_[seen_u, u[new]]
@@ -396,9 +407,15 @@ def mussv(
         low = _lower.lower_bound(layout, M, rng=rng, starts=starts, restarts=restarts, extra=1)
         k = int(np.argmax(sol.upper))
         peak_u, w_peak = float(sol.upper[k]), float(w[k])
-        if refine and evaluate is not None and w.size > 1:
-            peak_u, w_peak = _refine_peak(layout, evaluate, w, sol, k)
+        refining = refine and evaluate is not None and w.size > 1
+        if refining:
+            peak_u, w_peak = _refine_peak(layout, evaluate, w, sol, k, _solve_upper)
         peak = _peak_lower(layout, M, w, low, evaluate if refine else None, w_peak, rng)
+        if refining and _upper.newton_polishes(layout) and peak_u - peak[0] > _GAP * peak_u:
+            # the bounds disagree at the peak: zoom again with the tighter schedule (on real
+            # blocks the sweep's can stall above the optimum and lead the zoom astray)
+            peak_u, w_peak = _refine_peak(layout, evaluate, w, sol, k, _solve_tight)
+            peak = _peak_lower(layout, M, w, low, evaluate, w_peak, rng)
     dsc, gsc = [], []
     for n in range(w.size):
         _, _, _, d, g = scalings(layout, sol, n)
