@@ -25,7 +25,7 @@ import control as ct
 import numpy as np
 
 from ..errors import DimensionError, UncertaintyError
-from .polytope import PolytopicSystem, system_matrix
+from .polytope import PolytopicSystem, convex_combination, system_matrix, weighted_matrix
 
 __all__ = ["GriddedSystem", "on_same_points"]
 
@@ -365,23 +365,7 @@ class GriddedSystem:
 
     def at_coordinates(self, alpha) -> ct.StateSpace:
         """The system ``Σ alpha_i S_i`` over the grid points for convex weights ``alpha``."""
-        a = np.asarray(alpha, dtype=float).ravel()
-        if a.shape != (self.nvertices,):
-            raise DimensionError(
-                f"alpha must have {self.nvertices} entries (one per grid point); got shape "
-                f"{np.shape(alpha)}"
-            )
-        if np.any(a < -1e-12) or abs(a.sum() - 1.0) > 1e-9:
-            raise UncertaintyError(
-                f"alpha = {a.tolist()} is not a convex weight vector (needs alpha >= 0, sum 1)"
-            )
-        S = np.tensordot(a, self._S, axes=1)
-        n = self.nstates
-        v0 = self._systems[0]
-        return ct.ss(
-            S[:n, :n], S[:n, n:], S[n:, :n], S[n:, n:],
-            inputs=v0.input_labels, outputs=v0.output_labels, states=v0.state_labels,
-        )
+        return convex_combination(alpha, self._S, self._systems[0], what=" (one per grid point)")
 
     def at(self, p) -> ct.StateSpace:
         """The model at ``p``: exact at grid points, multilinearly interpolated in between.
@@ -404,7 +388,8 @@ class GriddedSystem:
 
     def system_matrix_at(self, p) -> np.ndarray:
         """``[[A, B], [C, D]]`` of :meth:`at` as one array (fast: for simulation loops)."""
-        return np.tensordot(self.coordinates(p), self._S, axes=1)
+        return weighted_matrix(self.coordinates(p), self._S)
+
     def sample(self, n: int, *, rng: np.random.Generator) -> np.ndarray:
         """``(n, k)`` uniform random parameters in the grid box."""
         return self._lower + (self._upper - self._lower) * rng.random((n, self.nparams))

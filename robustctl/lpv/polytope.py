@@ -396,22 +396,7 @@ class PolytopicSystem:
 
     def at_coordinates(self, alpha) -> ct.StateSpace:
         """The system ``sum(alpha_i S_i)`` for convex weights ``alpha``."""
-        a = np.asarray(alpha, dtype=float).ravel()
-        if a.shape != (self.nvertices,):
-            raise DimensionError(
-                f"alpha must have {self.nvertices} entries; got shape {np.shape(alpha)}"
-            )
-        if np.any(a < -1e-12) or abs(a.sum() - 1.0) > 1e-9:
-            raise UncertaintyError(
-                f"alpha = {a.tolist()} is not a convex weight vector (needs alpha >= 0, sum 1)"
-            )
-        S = np.tensordot(a, self._S, axes=1)
-        n = self.nstates
-        v0 = self._vertices[0]
-        return ct.ss(
-            S[:n, :n], S[:n, n:], S[n:, :n], S[n:, n:],
-            inputs=v0.input_labels, outputs=v0.output_labels, states=v0.state_labels,
-        )
+        return convex_combination(alpha, self._S, self._vertices[0])
 
     def at(self, p) -> ct.StateSpace:
         """The interpolated system at parameter ``p`` (``sum(alpha_i(p) S_i)``)."""
@@ -419,8 +404,7 @@ class PolytopicSystem:
 
     def system_matrix_at(self, p) -> np.ndarray:
         """``[[A, B], [C, D]]`` of :meth:`at` as one array (fast: for simulation loops)."""
-        S = self._S  # np.tensordot(alpha, S, axes=1) is this np.dot, without the bookkeeping
-        return np.dot(self.coordinates(p), S.reshape(S.shape[0], -1)).reshape(S.shape[1:])
+        return weighted_matrix(self.coordinates(p), self._S)
 
     def sample(self, n: int, *, rng: np.random.Generator) -> np.ndarray:
         """``(n, k)`` random parameters in the polytope (Dirichlet-uniform vertex weights).
@@ -481,6 +465,36 @@ class PolytopicSystem:
             if rel > worst_rel:
                 worst_rel, worst_p = rel, q
         return AffineCheck(worst_abs, worst_rel, np.array(worst_p), pts)
+
+
+def weighted_matrix(alpha: np.ndarray, S: np.ndarray) -> np.ndarray:
+    """``Σ alpha_i S[i]`` (``np.tensordot(alpha, S, axes=1)`` as one ``np.dot``)."""
+    return np.dot(alpha, S.reshape(S.shape[0], -1)).reshape(S.shape[1:])
+
+
+def convex_combination(alpha, S: np.ndarray, template: ct.StateSpace, *,
+                       what: str = "") -> ct.StateSpace:
+    """The system ``Σ alpha_i S_i`` of the system matrices ``S`` (r, n+p, n+m).
+
+    ``alpha`` must be convex weights (``alpha ≥ 0``, ``Σ alpha = 1``), one per matrix (``what``
+    says what they are for the message); signal names are ``template``'s.
+    """
+    a = np.asarray(alpha, dtype=float).ravel()
+    if a.shape != (S.shape[0],):
+        raise DimensionError(
+            f"alpha must have {S.shape[0]} entries{what}; got shape {np.shape(alpha)}"
+        )
+    if np.any(a < -1e-12) or abs(a.sum() - 1.0) > 1e-9:
+        raise UncertaintyError(
+            f"alpha = {a.tolist()} is not a convex weight vector (needs alpha >= 0, sum 1)"
+        )
+    M = np.tensordot(a, S, axes=1)
+    n = template.nstates
+    return ct.ss(
+        M[:n, :n], M[:n, n:], M[n:, :n], M[n:, n:],
+        inputs=template.input_labels, outputs=template.output_labels,
+        states=template.state_labels,
+    )
 
 
 def box_corners(lower, upper) -> np.ndarray:
