@@ -25,7 +25,7 @@ import control as ct
 import numpy as np
 
 from ..errors import DimensionError, UncertaintyError
-from .polytope import PolytopicSystem, convex_combination, system_matrix, weighted_matrix
+from .polytope import PolytopicSystem, _SystemStack, system_matrix
 
 __all__ = ["GriddedSystem", "on_same_points"]
 
@@ -142,7 +142,7 @@ def _grid_systems(systems, names, values) -> np.ndarray:
     return out
 
 
-class GriddedSystem:
+class GriddedSystem(_SystemStack):
     """A parameter-dependent state-space model known at the points of a tensor grid.
 
     Parameters
@@ -174,12 +174,16 @@ class GriddedSystem:
     -3.5
     """
 
+    _POINT = "grid point"
+
     def __init__(self, axes: Mapping[str, Sequence[float]], systems) -> None:
         self._names, self._axes = _check_axes(axes)
         self._shape = tuple(a.size for a in self._axes)
         self._systems = _grid_systems(systems, self._names, self._axes)
         self._points = np.array(list(itertools.product(*self._axes)), dtype=float)
         self._points.setflags(write=False)
+        # the polytope view of _SystemStack: the grid points are its vertices
+        self._vertices, self._params = tuple(self._systems), self._points
         self._S = np.stack([system_matrix(v) for v in self._systems])
         self._S.setflags(write=False)
         self._lower = np.array([a[0] for a in self._axes])
@@ -259,42 +263,7 @@ class GriddedSystem:
             out.append(idx)
         return np.array(out, dtype=int)
 
-    # the PolytopicSystem-like view used by the LPV code -----------------------------------------
-    @property
-    def vertices(self) -> tuple[ct.StateSpace, ...]:
-        """The grid systems in the order of :attr:`points` (the polytope's vertex view)."""
-        return tuple(self._systems)
-
-    @property
-    def params(self) -> np.ndarray:
-        """Same as :attr:`points`."""
-        return self._points
-
-    @property
-    def system_matrices(self) -> np.ndarray:
-        """``(N, n + p, n + m)`` stack of system matrices in the order of :attr:`points`."""
-        return self._S
-
-    @property
-    def nvertices(self) -> int:
-        return len(self._systems)
-
-    @property
-    def nparams(self) -> int:
-        return len(self._axes)
-
-    @property
-    def nstates(self) -> int:
-        return self._systems[0].nstates
-
-    @property
-    def ninputs(self) -> int:
-        return self._systems[0].ninputs
-
-    @property
-    def noutputs(self) -> int:
-        return self._systems[0].noutputs
-
+    # the PolytopicSystem-like view used by the LPV code (with _SystemStack's) -----------------
     @property
     def is_box(self) -> bool:
         """Always true: the grid spans an axis-aligned box."""
@@ -323,14 +292,7 @@ class GriddedSystem:
 
     # interpolation -----------------------------------------------------------------------------
     def _as_param(self, p) -> np.ndarray:
-        q = np.atleast_1d(np.asarray(p, dtype=float)).ravel()
-        if q.shape != (self.nparams,):
-            raise DimensionError(
-                f"p must have {self.nparams} entries ({', '.join(self._names)}); "
-                f"got shape {np.shape(p)}"
-            )
-        if not np.all(np.isfinite(q)):
-            raise DimensionError(f"p has non-finite entries: {q.tolist()}")
+        q = self._finite_param(p)
         scale = np.maximum(np.abs(self._lower), np.abs(self._upper)) + (self._upper - self._lower)
         if np.any(q < self._lower - _GEOM_TOL * scale) or np.any(q > self._upper
                                                                   + _GEOM_TOL * scale):
@@ -363,10 +325,6 @@ class GriddedSystem:
         alpha[(cell + bits) @ self._strides] = w
         return alpha
 
-    def at_coordinates(self, alpha) -> ct.StateSpace:
-        """The system ``Σ alpha_i S_i`` over the grid points for convex weights ``alpha``."""
-        return convex_combination(alpha, self._S, self._systems[0], what=" (one per grid point)")
-
     def at(self, p) -> ct.StateSpace:
         """The model at ``p``: exact at grid points, multilinearly interpolated in between.
 
@@ -384,11 +342,6 @@ class GriddedSystem:
         -2.5
         """
         return self.at_coordinates(self.coordinates(p))
-
-
-    def system_matrix_at(self, p) -> np.ndarray:
-        """``[[A, B], [C, D]]`` of :meth:`at` as one array (fast: for simulation loops)."""
-        return weighted_matrix(self.coordinates(p), self._S)
 
     def sample(self, n: int, *, rng: np.random.Generator) -> np.ndarray:
         """``(n, k)`` uniform random parameters in the grid box."""

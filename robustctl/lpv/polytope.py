@@ -145,7 +145,83 @@ def _box_bits(P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None
     return lo, hi, bits
 
 
-class PolytopicSystem:
+class _SystemStack:
+    """What :class:`PolytopicSystem` and :class:`~.gridded.GriddedSystem` share.
+
+    A stack of systems of equal dimensions, one per parameter point: ``_vertices`` (the
+    systems), ``_params`` (``(r, k)``, read-only), ``_names`` and ``_S`` (their system matrices,
+    read-only), set by the subclass. ``_POINT`` names a point in messages.
+    """
+
+    _POINT = "vertex"
+
+    @property
+    def vertices(self) -> tuple[ct.StateSpace, ...]:
+        """The systems, in the order of :attr:`params`."""
+        return self._vertices
+
+    @property
+    def params(self) -> np.ndarray:
+        """``(r, k)`` parameter values of the systems (read-only)."""
+        return self._params
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Parameter names."""
+        return self._names
+
+    @property
+    def system_matrices(self) -> np.ndarray:
+        """``(r, n + p, n + m)`` stack of the systems' matrices (read-only)."""
+        return self._S
+
+    @property
+    def nvertices(self) -> int:
+        return len(self._vertices)
+
+    @property
+    def nparams(self) -> int:
+        return self._params.shape[1]
+
+    @property
+    def nstates(self) -> int:
+        return self._vertices[0].nstates
+
+    @property
+    def ninputs(self) -> int:
+        return self._vertices[0].ninputs
+
+    @property
+    def noutputs(self) -> int:
+        return self._vertices[0].noutputs
+
+    def _finite_param(self, p) -> np.ndarray:
+        """``p`` as a 1-D array of ``nparams`` finite values (``DimensionError`` otherwise)."""
+        q = np.atleast_1d(np.asarray(p, dtype=float)).ravel()
+        if q.shape != (self.nparams,):
+            raise DimensionError(
+                f"p must have {self.nparams} entries ({', '.join(self._names)}); "
+                f"got shape {np.shape(p)}"
+            )
+        if not np.all(np.isfinite(q)):
+            raise DimensionError(f"p has non-finite entries: {q.tolist()}")
+        return q
+
+    def at_coordinates(self, alpha) -> ct.StateSpace:
+        """The system ``Σ alpha_i S_i`` for convex weights ``alpha`` (one per system)."""
+        what = "" if self._POINT == "vertex" else f" (one per {self._POINT})"
+        return convex_combination(alpha, self._S, self._vertices[0], what=what)
+
+    def at(self, p) -> ct.StateSpace:
+        """The interpolated system at parameter ``p`` (``sum(alpha_i(p) S_i)``)."""
+        return self.at_coordinates(self.coordinates(p))
+
+    def system_matrix_at(self, p) -> np.ndarray:
+        """``[[A, B], [C, D]]`` of :meth:`at` as one array (fast: for simulation loops)."""
+        return weighted_matrix(self.coordinates(p), self._S)
+
+
+class PolytopicSystem(_SystemStack):
     """A polytopic LPV system: vertex systems and the parameter values at which they sit.
 
     Parameters
@@ -256,46 +332,6 @@ class PolytopicSystem:
 
     # properties --------------------------------------------------------------------------------
     @property
-    def vertices(self) -> tuple[ct.StateSpace, ...]:
-        """The vertex systems."""
-        return self._vertices
-
-    @property
-    def params(self) -> np.ndarray:
-        """``(r, k)`` parameter values of the vertices (read-only)."""
-        return self._params
-
-    @property
-    def names(self) -> tuple[str, ...]:
-        """Parameter names."""
-        return self._names
-
-    @property
-    def system_matrices(self) -> np.ndarray:
-        """``(r, n + p, n + m)`` stack of vertex system matrices (read-only)."""
-        return self._S
-
-    @property
-    def nvertices(self) -> int:
-        return len(self._vertices)
-
-    @property
-    def nparams(self) -> int:
-        return self._params.shape[1]
-
-    @property
-    def nstates(self) -> int:
-        return self._vertices[0].nstates
-
-    @property
-    def ninputs(self) -> int:
-        return self._vertices[0].ninputs
-
-    @property
-    def noutputs(self) -> int:
-        return self._vertices[0].noutputs
-
-    @property
     def is_box(self) -> bool:
         """Whether the vertex parameters are the corners of an axis-aligned box."""
         return self._box is not None
@@ -309,12 +345,12 @@ class PolytopicSystem:
     @property
     def lower(self) -> np.ndarray:
         """Lower corner of the parameters' bounding box."""
-        return self._params.min(axis=0)
+        return self._bounds[0].copy()
 
     @property
     def upper(self) -> np.ndarray:
         """Upper corner of the parameters' bounding box."""
-        return self._params.max(axis=0)
+        return self._bounds[1].copy()
 
     @property
     def centre(self) -> np.ndarray:
@@ -335,15 +371,7 @@ class PolytopicSystem:
 
     # coordinates and interpolation -------------------------------------------------------------
     def _as_param(self, p) -> np.ndarray:
-        q = np.atleast_1d(np.asarray(p, dtype=float)).ravel()
-        if q.shape != (self.nparams,):
-            raise DimensionError(
-                f"p must have {self.nparams} entries ({', '.join(self._names)}); "
-                f"got shape {np.shape(p)}"
-            )
-        if not np.all(np.isfinite(q)):
-            raise DimensionError(f"p has non-finite entries: {q.tolist()}")
-        return q
+        return self._finite_param(p)
 
     def _outside(self, q: np.ndarray) -> UncertaintyError:
         return UncertaintyError(
@@ -393,18 +421,6 @@ class PolytopicSystem:
             raise self._outside(q)
         alpha = np.clip(res.x[:r], 0.0, None)
         return alpha / alpha.sum()
-
-    def at_coordinates(self, alpha) -> ct.StateSpace:
-        """The system ``sum(alpha_i S_i)`` for convex weights ``alpha``."""
-        return convex_combination(alpha, self._S, self._vertices[0])
-
-    def at(self, p) -> ct.StateSpace:
-        """The interpolated system at parameter ``p`` (``sum(alpha_i(p) S_i)``)."""
-        return self.at_coordinates(self.coordinates(p))
-
-    def system_matrix_at(self, p) -> np.ndarray:
-        """``[[A, B], [C, D]]`` of :meth:`at` as one array (fast: for simulation loops)."""
-        return weighted_matrix(self.coordinates(p), self._S)
 
     def sample(self, n: int, *, rng: np.random.Generator) -> np.ndarray:
         """``(n, k)`` random parameters in the polytope (Dirichlet-uniform vertex weights).
