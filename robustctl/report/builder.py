@@ -16,6 +16,7 @@ import importlib
 import inspect
 import json
 import logging
+import pickle
 import platform
 import re
 import time
@@ -28,7 +29,7 @@ from typing import Any
 from .._version import __version__
 from ..errors import InvalidOptionError, RobustCtlError
 from ..progress import Progress, log_progress
-from ._common import check_section_result, save_figures
+from ._common import check_section_result, figure_names, save_figures
 from ._folder import check_target, has_marker, staged_folder
 from .html import render_html
 from .markdown import render_markdown
@@ -309,9 +310,10 @@ class Report:
                     if k not in contexts:
                         contexts[k] = self.new_context()
                     progress.set_postfix(f"running {sid}")
-                    finished(sid, *self._build_section(
+                    record, summary, _ = self._build_section(
                         sid, tmp, quick=quick, verbose=verbose, context=contexts[k]
-                    ))
+                    )
+                    finished(sid, record, summary)
             records = [done[sid][0] for sid in self.section_ids]
             summaries = {sid: done[sid][1] for sid in self.section_ids}
             total = time.perf_counter() - start
@@ -328,18 +330,34 @@ class Report:
         check_target(out, previous=previous, force=force, what="robustctl report")
 
     def _build_section(
-        self, sid: str, tmp: Path, *, quick: bool, verbose: bool, context: Any
-    ) -> tuple[dict[str, Any], str]:
+        self, sid: str, tmp: Path, *, quick: bool, verbose: bool, context: Any,
+        defer_figures: bool = False,
+    ) -> tuple[dict[str, Any], str, bytes | None]:
+        """Run a section and write its figures: ``(record, summary, None)``.
+
+        With ``defer_figures`` (a worker process) the figures are pickled instead, for the
+        parent to draw (``robustctl.report.parallel.draw_figures``), and returned third; a
+        figure that cannot be pickled is drawn here as usual.
+        """
         t0 = time.perf_counter()
         result = self.run_section(sid, quick=quick, verbose=verbose, context=context)
         elapsed = time.perf_counter() - t0
+        pickled = None
         try:
-            figures = save_figures(result, tmp / "figures", prefix=f"{sid}-")
+            if defer_figures:
+                try:
+                    pickled = pickle.dumps(result.figures, protocol=pickle.HIGHEST_PROTOCOL)
+                except Exception:  # e.g. a figure holding a lambda: drawn here below
+                    pickled = None
+            if pickled is None:
+                figures = save_figures(result, tmp / "figures", prefix=f"{sid}-")
+            else:
+                figures = figure_names(result.figures, prefix=f"{sid}-")
             record = section_record(result, sid, quick=quick, wall_time=elapsed, figures=figures)
         except Exception as exc:  # unsaveable figure or non-JSON number: still this section's fault
             raise SectionFailed(sid, exc) from exc
         record["figures_time_s"] = round(time.perf_counter() - t0 - elapsed, 3)
-        return record, result.summary
+        return record, result.summary, pickled
 
     def _results(
         self, records: list[dict[str, Any]], summaries: dict[str, str], *, quick: bool, total: float

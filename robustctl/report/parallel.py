@@ -28,8 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from ..progress import write_line
-from ._common import figure_names, save_figure_map, save_figures
-from .script import section_record
+from ._common import save_figure_map
 from .section import SectionFailed
 
 __all__ = ["RemoteSectionError", "run_groups"]
@@ -73,31 +72,6 @@ def _sendable(exc: BaseException) -> BaseException:
         return RemoteSectionError(f"{type(exc).__name__}: {exc}")
 
 
-def _section(report: Any, sid: str, tmp: Path, quick: bool, verbose: bool, context):
-    """(sid, record, summary, pickled figures or None): one section, its figures left to draw.
-
-    The figures go to the parent, which draws them while the workers compute (on two cores the
-    parent is idle until one worker has no group left); a figure that cannot be pickled is
-    drawn here instead.
-    """
-    t0 = time.perf_counter()
-    result = report.run_section(sid, quick=quick, verbose=verbose, context=context)
-    elapsed = time.perf_counter() - t0
-    try:
-        try:
-            figures = pickle.dumps(result.figures, protocol=pickle.HIGHEST_PROTOCOL)
-        except Exception:  # e.g. a figure holding a lambda: draw it here
-            figures = None
-            names = save_figures(result, tmp / "figures", prefix=f"{sid}-")
-        else:
-            names = figure_names(result.figures, prefix=f"{sid}-")
-        record = section_record(result, sid, quick=quick, wall_time=elapsed, figures=names)
-    except Exception as exc:  # unsaveable figure or non-JSON number: still this section's fault
-        raise SectionFailed(sid, exc) from exc
-    record["figures_time_s"] = round(time.perf_counter() - t0 - elapsed, 3)
-    return sid, record, result.summary, figures
-
-
 def draw_figures(sid: str, record: dict[str, Any], figures: bytes | None, tmp: Path) -> None:
     """Write a worker's pickled figures of section ``sid`` (in the parent); time them."""
     if figures is None:
@@ -116,7 +90,10 @@ def _run_group(report: Any, index: int, sids: Sequence[str], tmp: Path, quick: b
     try:
         context = report.new_context()
         for sid in sids:
-            channel.put(("section", *_section(report, sid, tmp, quick, verbose, context)))
+            record, summary, figures = report._build_section(
+                sid, tmp, quick=quick, verbose=verbose, context=context, defer_figures=True
+            )
+            channel.put(("section", sid, record, summary, figures))
     except SectionFailed as exc:
         channel.put(("failed", exc.section_id, _sendable(exc.cause), traceback.format_exc()))
         return False
