@@ -4,16 +4,24 @@ The matrices in this package are small (tens of states). With OpenBLAS's default
 core, SLICOT and LAPACK calls on them spent most of their time in thread hand-offs: measured 4-170x
 slower with two threads than with one on this 2-core machine (issue 4). :func:`single_blas_thread`
 limits BLAS to one thread for the duration of a block and restores the previous setting after.
+
+Vectorised stacks (one matrix per frequency) are split instead into a fixed number of chunks that
+run on threads of this process (:func:`map_chunks`): numpy's stacked LAPACK and matmul kernels
+release the GIL, and each thread's BLAS calls stay single-threaded. The chunks depend on the stack's
+size only, never on the number of threads, so every machine computes the same numbers.
 """
 
 from __future__ import annotations
 
 import contextlib
 import functools
-from collections.abc import Callable, Iterator
+import os
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from typing import ParamSpec, TypeVar
 
-__all__ = ["single_blas_thread", "with_single_blas_thread"]
+__all__ = ["chunk_slices", "map_chunks", "single_blas_thread", "with_single_blas_thread",
+           "worker_threads"]
 
 P = ParamSpec("P")
 R = TypeVar("R")
@@ -60,3 +68,41 @@ def with_single_blas_thread(func: Callable[P, R]) -> Callable[P, R]:
             return func(*args, **kwargs)
 
     return wrapper
+
+
+_THREADS_ENV = "ROBUSTCTL_THREADS"
+
+
+def worker_threads() -> int:
+    """Threads :func:`map_chunks` may use: ``$ROBUSTCTL_THREADS`` if set, else the CPUs this
+    process may run on (a report's worker processes set it to 1: they already fill the cores)."""
+    env = os.environ.get(_THREADS_ENV, "").strip()
+    if env:
+        try:
+            return max(int(env), 1)
+        except ValueError:
+            return 1
+    try:
+        return max(len(os.sched_getaffinity(0)), 1)
+    except AttributeError:  # pragma: no cover - not on Linux
+        return max(os.cpu_count() or 1, 1)
+
+
+def chunk_slices(n: int, size: int) -> list[slice]:
+    """``n`` rows cut into ``max(n // size, 1)`` nearly equal consecutive slices."""
+    k = max(n // max(int(size), 1), 1)
+    edges = [round(i * n / k) for i in range(k + 1)]
+    return [slice(a, b) for a, b in zip(edges[:-1], edges[1:], strict=True)]
+
+
+def map_chunks(func: Callable[[slice], R], chunks: Sequence[slice]) -> list[R]:
+    """``[func(c) for c in chunks]``, on up to :func:`worker_threads` threads, in chunk order.
+
+    ``func`` must only read shared data. BLAS is held to one thread (the limit is process-wide,
+    so it covers the pool's threads) for as long as they run.
+    """
+    threads = min(worker_threads(), len(chunks))
+    if threads <= 1:
+        return [func(c) for c in chunks]
+    with single_blas_thread(), ThreadPoolExecutor(threads, thread_name_prefix="robustctl") as ex:
+        return list(ex.map(func, chunks))

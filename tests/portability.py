@@ -61,7 +61,9 @@ class Config:
         env.pop("OPENBLAS_CORETYPE", None)
         if self.coretype:
             env["OPENBLAS_CORETYPE"] = self.coretype
+        # the μ sweeps' chunk threads follow the BLAS thread count: 1 and 2 are both checked
         env.update(OPENBLAS_NUM_THREADS=str(self.threads), OMP_NUM_THREADS=str(self.threads),
+                   ROBUSTCTL_THREADS=str(self.threads),
                    PYTHONHASHSEED=self.hashseed, MPLBACKEND="Agg",
                    ROBUSTCTL_QUICK_REPORT_DIR=str(out / self.name))
         return env

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._threads import chunk_slices, map_chunks
 from .layout import Layout
 
 __all__ = ["LowerSolution", "lower_bound", "polish"]
@@ -249,7 +250,12 @@ def lower_bound(
     extra: int | None = None,
 ) -> LowerSolution:
     """Best certified lower bound over the power-iteration starts (``restarts`` random ones plus
-    ``starts`` = (b, w)) and, with real blocks, ``samples`` random structured starts."""
+    ``starts`` = (b, w)) and, with real blocks, ``samples`` random structured starts.
+
+    Every random number is drawn first, for the whole stack; a stack of ``2·_CHUNK`` matrices or
+    more is then bounded in chunks on the threads of :func:`robustctl._threads.map_chunks`, with
+    the numbers of one pass over the stack.
+    """
     N = M.shape[0]
     unit = np.linalg.norm(M, ord=2, axis=(1, 2))
     unit = np.where(unit > 0, unit, 1.0)
@@ -260,34 +266,56 @@ def lower_bound(
         b0 = np.concatenate([starts[0][:, None, :], b0], axis=1)
         w0 = np.concatenate([starts[1][:, None, :], w0], axis=1)
     R = b0.shape[1]
-    Ms = np.repeat(M, R, axis=0)
-    a, z, q = _power(layout, Ms, b0.reshape(N * R, -1), w0.reshape(N * R, -1), iters)
-    Q = _contraction(layout, a, z, q).reshape(N, R, layout.nr, layout.nc)
-    if layout.blocks.has_real:
-        if samples > 0:
-            Q = np.concatenate([Q, _sampled_contractions(layout, N, samples, rng)], axis=1)
-        lower, delta = _mixed_candidates(layout, M, Q, keep, rng, extra)
-    else:
-        flat = Q.reshape(N * R, layout.nr, layout.nc)
-        lower, delta = _certify(layout, Ms, _complex_extract(layout, Ms, flat))
-        lower, delta = lower.reshape(N, R), delta.reshape(N, R, layout.nr, layout.nc)
-    order = np.argsort(-lower, axis=1)
-    lower = np.take_along_axis(lower, order, axis=1)
-    delta = np.take_along_axis(delta, order[:, :, None, None], axis=1)
-    lower = lower * unit[:, None]
-    delta = delta / unit[:, None, None, None]
+    real = layout.blocks.has_real
+    sampled = (_sampled_contractions(layout, N, samples, rng) if real and samples > 0
+               else None)
+    extra = keep if extra is None else extra
+    pick = scale = None
+    if real and extra:
+        # random Q among every start (power iterates and samples) at log-uniform scales in
+        # [0.1, 100]/σ̄(M), see _mixed_candidates
+        total = R + (0 if sampled is None else samples)
+        pick = rng.integers(0, total, size=(N, extra))
+        scale = (10.0 ** rng.uniform(-1.0, 2.0, size=N * extra)).reshape(N, extra)
+
+    def bound(c: slice) -> tuple[np.ndarray, np.ndarray]:
+        Mc = M[c]
+        n = Mc.shape[0]
+        Ms = np.repeat(Mc, R, axis=0)
+        a, z, q = _power(layout, Ms, b0[c].reshape(n * R, -1), w0[c].reshape(n * R, -1), iters)
+        Q = _contraction(layout, a, z, q).reshape(n, R, layout.nr, layout.nc)
+        if real:
+            if sampled is not None:
+                Q = np.concatenate([Q, sampled[c]], axis=1)
+            draws = None if pick is None else (pick[c], scale[c])
+            lower, delta = _mixed_candidates(layout, Mc, Q, keep, draws)
+        else:
+            flat = Q.reshape(n * R, layout.nr, layout.nc)
+            lower, delta = _certify(layout, Ms, _complex_extract(layout, Ms, flat))
+            lower, delta = lower.reshape(n, R), delta.reshape(n, R, layout.nr, layout.nc)
+        order = np.argsort(-lower, axis=1)
+        return (np.take_along_axis(lower, order, axis=1),
+                np.take_along_axis(delta, order[:, :, None, None], axis=1))
+
+    parts = map_chunks(bound, chunk_slices(N, _CHUNK))
+    lower = np.concatenate([p[0] for p in parts]) * unit[:, None]
+    delta = np.concatenate([p[1] for p in parts]) / unit[:, None, None, None]
     return LowerSolution(lower=lower[:, 0], delta=delta[:, 0], pool_lower=lower, pool_delta=delta)
 
 
-def _mixed_candidates(layout, M, Q, keep, rng, extra=None):
+# Rows per chunk of a threaded lower bound (each row runs several starts).
+_CHUNK = 64
+
+
+def _mixed_candidates(layout, M, Q, keep, draws):
     """Project promising starts per matrix onto the singular set and certify them.
 
     Every eigenvalue λ of M Q gives a start Q/λ (each branch can lead to a different real
     solution). The real blocks need a real eigenvalue: ``keep`` starts are picked, half by
     |Re λ| − |Im λ| (small Δ), half by |Im λ|/|λ| alone (when μ is small the real solutions lie
-    far out, behind small but real eigenvalues); ``extra`` (default ``keep``) more are random Q
-    at log-uniform scales in [0.1, 100]/σ̄(M), which reach basins of the Newton projection the
-    others miss.
+    far out, behind small but real eigenvalues); ``draws = (pick, scale)``, each (N, extra), add
+    ``extra`` random Q (start ``pick`` of the matrix) at the scales ``scale``/σ̄(M), log-uniform
+    in [0.1, 100], which reach basins of the Newton projection the others miss (None: none).
     """
     N, R = Q.shape[:2]
     Ms = np.repeat(M, R, axis=0)
@@ -302,14 +330,15 @@ def _mixed_candidates(layout, M, Q, keep, rng, extra=None):
     flat = (np.arange(N)[:, None] * R + chosen // ne).reshape(-1)
     lam1 = np.where(np.abs(lam1) > _TINY, lam1, 1.0)
     starts = flatq[flat] / lam1[:, None, None]
-    extra = keep if extra is None else extra
-    if extra:
-        pick = rng.integers(0, R, size=(N, extra)) + np.arange(N)[:, None] * R
-        scale = 10.0 ** rng.uniform(-1.0, 2.0, size=N * extra)  # M has σ̄ = 1 here
+    extra = 0
+    if draws is not None:
+        pick, scale = draws
+        extra = pick.shape[1]
+        pick = pick + np.arange(N)[:, None] * R  # M has σ̄ = 1 here
         starts = np.concatenate(
             [
                 starts.reshape(N, keep, *starts.shape[1:]),
-                (flatq[pick.reshape(-1)] * scale[:, None, None]).reshape(
+                (flatq[pick.reshape(-1)] * scale.reshape(-1)[:, None, None]).reshape(
                     N, extra, *starts.shape[1:]
                 ),
             ],

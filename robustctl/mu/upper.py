@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._threads import chunk_slices, map_chunks
 from ._smooth import _STEP_TIERS, _objective, _scaled, _value
 from .layout import Layout
 
@@ -231,7 +232,30 @@ def upper_bound(
     when ``warm``) and Newton path-following at the temperatures ``_PATH`` replaces the other
     stages and the polish (kept per matrix only where it lowers λ_max); without diagonal
     scalings ``newton`` has no effect. Either way the bound is λ_max at the returned scalings.
+
+    A stack of ``2·_CHUNK`` matrices or more is solved in chunks of about ``_CHUNK`` on the
+    threads of :func:`robustctl._threads.map_chunks` (the chunks depend on N only).
     """
+    theta0 = None if theta0 is None else np.asarray(theta0, dtype=float)
+    chunks = chunk_slices(M.shape[0], _CHUNK)
+    if len(chunks) == 1:
+        return _upper_bound_stack(layout, M, theta0, warm, max_iter, polish, newton)
+    parts = map_chunks(
+        lambda c: _upper_bound_stack(layout, M[c], None if theta0 is None else theta0[c],
+                                     warm, max_iter, polish, newton),
+        chunks,
+    )
+    return UpperSolution(*(np.concatenate([getattr(s, f) for s in parts])
+                           for f in ("upper", "theta", "g_scale", "top")))
+
+
+# Rows per chunk of a threaded solve: large enough that numpy's stacked kernels (which release the
+# GIL) dominate the Python overhead of each optimisation step.
+_CHUNK = 64
+
+
+def _upper_bound_stack(layout, M, theta0, warm, max_iter, polish, newton) -> UpperSolution:
+    """:func:`upper_bound` on one stack, in this thread."""
     N = M.shape[0]
     sig = np.linalg.norm(M, ord=2, axis=(1, 2))
     zero = sig == 0.0

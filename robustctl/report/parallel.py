@@ -18,6 +18,7 @@ exception where it can be pickled (its type name and message otherwise).
 from __future__ import annotations
 
 import multiprocessing
+import os
 import pickle
 import queue as _queue
 import sys
@@ -111,6 +112,9 @@ def _run_group(report: Any, index: int, sids: Sequence[str], tmp: Path, quick: b
 
 def _worker_main(report: Any, tmp: Path, quick: bool, verbose: bool, tasks, channel) -> None:
     """Worker process: run the groups taken from ``tasks`` until it sends ``None``."""
+    # the workers already fill the cores: vectorised stacks run in this thread
+    # (robustctl._threads.map_chunks), unless the user asked otherwise
+    os.environ.setdefault("ROBUSTCTL_THREADS", "1")
     sys.stderr = _QueueStream(channel)
     while (task := tasks.get()) is not None:
         index, sids = task
