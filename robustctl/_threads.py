@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import itertools
 import os
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -92,7 +93,7 @@ def chunk_slices(n: int, size: int) -> list[slice]:
     """``n`` rows cut into ``max(n // size, 1)`` nearly equal consecutive slices."""
     k = max(n // max(int(size), 1), 1)
     edges = [round(i * n / k) for i in range(k + 1)]
-    return [slice(a, b) for a, b in zip(edges[:-1], edges[1:], strict=True)]
+    return [slice(a, b) for a, b in itertools.pairwise(edges)]
 
 
 def map_chunks(func: Callable[[slice], R], chunks: Sequence[slice]) -> list[R]:
