@@ -1,6 +1,9 @@
 """Fused evaluations of the RNE core for simulation: several motions per pose in one call.
 
-The core (:func:`robustctl.robot.dynamics.rne_core`) takes K "experiments" per pose. A simulator
+The core takes K "experiments" per pose; here it is the stacked-matrix form
+(:func:`robustctl.robot.stacked.rne_stacked`, the same contract and values to round-off as
+:func:`robustctl.robot.dynamics.rne_core`), several times cheaper on the one-pose batches of a
+right-hand side call. A simulator
 step needs M(q), the bias C q̇ + G and, for the Slotine–Li laws, M q̈_r + C(q, q̇) q̇_r + G. Each is
 one core call here instead of n + 1 (M column by column) or a Christoffel-symbol tensor:
 
@@ -17,7 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..robot.dynamics import rne_core
+from ..robot.stacked import rne_stacked
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -31,7 +34,7 @@ def _p(robot: Robot):
 
 def rne_batch(robot: Robot, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
     """Inverse dynamics for batches (N, n) without the public boundary checks."""
-    return rne_core(_p(robot), q, qd[:, None, :], qdd[:, None, :], -robot.gravity)[:, 0, :]
+    return rne_stacked(_p(robot), q, qd[:, None, :], qdd[:, None, :], -robot.gravity)[:, 0, :]
 
 
 def mass_bias(robot: Robot, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -41,7 +44,7 @@ def mass_bias(robot: Robot, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, 
     qdd[:, :n, :] = np.eye(n)
     vel = np.zeros((N, n + 2, n))
     vel[:, n + 1, :] = qd
-    tau = rne_core(_p(robot), q, vel, qdd, -robot.gravity)
+    tau = rne_stacked(_p(robot), q, vel, qdd, -robot.gravity)
     G = tau[:, n, :]
     M = np.swapaxes(tau[:, :n, :] - G[:, None, :], 1, 2)
     return 0.5 * (M + np.swapaxes(M, 1, 2)), tau[:, n + 1, :]
@@ -53,5 +56,5 @@ def reference_torque(robot: Robot, q, qd, qdr, qddr) -> np.ndarray:
     vel = np.stack([np.zeros_like(qd), qd + qdr, qd - qdr], axis=1)
     acc = np.zeros((N, 3, n))
     acc[:, 0, :] = qddr
-    tau = rne_core(_p(robot), q, vel, acc, -robot.gravity)
+    tau = rne_stacked(_p(robot), q, vel, acc, -robot.gravity)
     return tau[:, 0, :] + 0.25 * (tau[:, 1, :] - tau[:, 2, :])
