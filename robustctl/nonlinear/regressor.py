@@ -56,8 +56,12 @@ def inertial_parameters(robot: Robot) -> np.ndarray:
     return np.array(out, dtype=float).ravel()
 
 
+# np.array of equal-shape components instead of np.stack (the same values): on the one-pose
+# batches of a simulation step np.stack's argument checks cost more than the arithmetic
+
+
 def _cross(a, b):
-    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
                      a[0] * b[1] - a[1] * b[0]])
 
 
@@ -75,14 +79,14 @@ def _link_motion(p, Rt, pstar, qd, qdd, vd0):
     for i in range(p.n):
         R_t, ps = Rt[..., i, None], pstar[:, :, i, None]
         if p.R[i]:
-            zq, zqd = np.stack([z, z, qdd[i]]), np.stack([z, z, qd[i]])
+            zq, zqd = np.array([z, z, qdd[i]]), np.array([z, z, qd[i]])
             wd = _rot(R_t, wd + zq + _cross(w, zqd))
             w = _rot(R_t, w + zqd)
             vd = _cross(wd, ps) + _rot(R_t, vd) + _cross(w, _cross(w, ps))
         else:
             w, wd = _rot(R_t, w), _rot(R_t, wd)
-            vd = (_rot(R_t, vd + np.stack([z, z, qdd[i]])) + _cross(wd, ps)
-                  + 2.0 * _cross(w, _rot(R_t, np.stack([z, z, qd[i]])))
+            vd = (_rot(R_t, vd + np.array([z, z, qdd[i]])) + _cross(wd, ps)
+                  + 2.0 * _cross(w, _rot(R_t, np.array([z, z, qd[i]])))
                   + _cross(w, _cross(w, ps)))
         out.append((w, wd, vd))
     return out
@@ -91,8 +95,7 @@ def _link_motion(p, Rt, pstar, qd, qdd, vd0):
 def _skew(v):
     """[v]× for component-first v (3, ...): (3, 3, ...)."""
     z = np.zeros_like(v[0])
-    return np.stack([np.stack([z, -v[2], v[1]]), np.stack([v[2], z, -v[0]]),
-                     np.stack([-v[1], v[0], z])])
+    return np.array([[z, -v[2], v[1]], [v[2], z, -v[0]], [-v[1], v[0], z]])
 
 
 # E_c x for the six symmetric unit matrices E_c of _SYM: _SYM_B[a, c, b] = (E_c)[a, b]
@@ -114,7 +117,7 @@ def _wrench_columns(w, wd, vd):
     nI = Iwd + np.einsum("ij...,jc...->ic...", Sw, Iw)
     f = np.concatenate([vd[:, None], S, np.zeros((3, 6, *vd.shape[1:]))], axis=1)
     nm = np.concatenate([np.zeros((3, 1, *vd.shape[1:])), -_skew(vd), nI], axis=1)
-    return np.moveaxis(f, 1, -1), np.moveaxis(nm, 1, -1)
+    return f.transpose(0, 2, 3, 1), nm.transpose(0, 2, 3, 1)  # parameter axis last
 
 
 def _rne_regressor(p, q, qd, qdd, vd0) -> np.ndarray:

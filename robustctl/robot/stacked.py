@@ -85,6 +85,7 @@ class _Constants:
     rot_one: np.ndarray
     lever0: np.ndarray  # (n, 3): p*_i = lever0 + d_i lever1
     lever1: np.ndarray
+    chain: bytes  # the kinematic parameters (:func:`_chain_key`)
 
 
 _CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -136,14 +137,37 @@ def _build_constants(p: _Params) -> _Constants:
     lever0 = np.zeros((p.n, 3))
     lever0[:, 0] = p.a
     return _Constants(tuple(rate), tuple(rate_row), tuple(accel_row), wrench, velocity, select,
-                      *_rotation_parts(p.alpha), lever0, p.axis_in_frame)
+                      *_rotation_parts(p.alpha), lever0, p.axis_in_frame, _chain_key(p))
 
 
-def _pose_maps(p: _Params, c: _Constants, q: np.ndarray) -> tuple:
-    """Per pose and link (N, n, ...): the outward map B (9, 9); the inward map D (6, 6) that
-    carries link i's wrench into frame i − 1 (rotation R_i, lever p*_{i−1}; used for i ≥ 1);
-    the link's own wrench about the frame origin from its motion (6, 9) and, stacked, the
-    velocity products (ω × (ω × p*) on top of the wrench's share) from vec(ω ωᵀ) (9, 9)."""
+def _chain_key(p: _Params) -> bytes:
+    """The kinematic parameters of a chain: robots that differ only in inertia share them."""
+    return b"".join(np.ascontiguousarray(x, dtype=float).tobytes()
+                    for x in (p.R, p.T, p.theta_dh, p.d_dh, p.a, p.alpha, p.offset))
+
+
+@dataclass(frozen=True, eq=False)
+class _Kinematics:
+    """Per pose and link (N, n, ...): the outward map B (9, 9), the inward map D (6, 6) that
+    carries link i's wrench into frame i − 1 (rotation R_i, lever p*_{i−1}; used for i ≥ 1)
+    and the lever p* (3)."""
+
+    B: np.ndarray
+    D: np.ndarray
+    pstar: np.ndarray
+
+
+# The last pose's kinematics: a simulator step evaluates the controller's model and the plant
+# (the same chain, other inertias) at the same q, one after the other. One entry, replaced as
+# a whole, read-only arrays.
+_LAST: list = [None]
+
+
+def _kinematics(p: _Params, c: _Constants, q: np.ndarray) -> _Kinematics:
+    key = (c.chain, q.dtype.str, q.shape, q.tobytes())
+    last = _LAST[0]
+    if last is not None and last[0] == key:
+        return last[1]
     qo = q + p.offset
     theta = p.R * qo + p.T * p.theta_dh
     d = p.R * p.d_dh + p.T * qo
@@ -159,13 +183,25 @@ def _pose_maps(p: _Params, c: _Constants, q: np.ndarray) -> tuple:
     D = np.zeros((N, n, 6, 6))
     D[..., 0:3, 0:3] = D[..., 3:6, 3:6] = R
     D[:, 1:, 3:6, 0:3] = Sp[:, :-1] @ R[:, 1:]  # p*_{i−1} × (R_i f_i), in frame i − 1
+    for a in (B, D, pstar):
+        a.flags.writeable = False
+    kin = _Kinematics(B, D, pstar)
+    _LAST[0] = (key, kin)
+    return kin
+
+
+def _inertial_maps(p: _Params, c: _Constants, pstar: np.ndarray) -> tuple:
+    """Per pose and link: the link's own wrench about the frame origin from its motion
+    (N, n, 6, 9) and, stacked, the velocity products (ω × (ω × p*) on top of the wrench's share)
+    from vec(ω ωᵀ) (N, n, 9, 9)."""
+    shape = pstar.shape[:-1]
     # the lever arm p* + r of the link's force about the frame origin
-    lever = ((pstar + p.com) @ _SKEW).reshape(*d.shape, 3, 3)
-    own = c.wrench + np.concatenate([np.zeros((N, n, 3, 9)), lever @ c.wrench[:, 0:3]], axis=2)
-    Qp = (pstar @ _DOUBLE_CROSS).reshape(*d.shape, 3, 9)  # ω × (ω × p*)
+    lever = ((pstar + p.com) @ _SKEW).reshape(*shape, 3, 3)
+    own = c.wrench + np.concatenate([np.zeros((*shape, 3, 9)), lever @ c.wrench[:, 0:3]], axis=2)
+    Qp = (pstar @ _DOUBLE_CROSS).reshape(*shape, 3, 9)  # ω × (ω × p*)
     Fq = p.mass[:, None, None] * Qp + c.velocity[:, 0:3]
     vel = np.concatenate([Qp, Fq, c.velocity[:, 3:6] + lever @ Fq], axis=2)
-    return B, D, own, vel
+    return own, vel
 
 
 def rne_stacked(p: _Params, q: np.ndarray, qd: np.ndarray | None, qdd: np.ndarray,
@@ -176,7 +212,9 @@ def rne_stacked(p: _Params, q: np.ndarray, qd: np.ndarray | None, qdd: np.ndarra
     velocity; ``vd0``: the base acceleration −gravity), computed with stacked matrices.
     """
     c = _constants(p)
-    B, D, own, vel = _pose_maps(p, c, q)
+    kin = _kinematics(p, c, q)
+    B, D = kin.B, kin.D
+    own, vel = _inertial_maps(p, c, kin.pstar)
     N, K, n = qdd.shape
     qdd_c = qdd.transpose(0, 2, 1)  # (N, n, K)
     qd_c = None if qd is None else qd.transpose(0, 2, 1)
