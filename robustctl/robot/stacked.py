@@ -75,8 +75,8 @@ class _Constants:
     """What the stacked kernel needs of a chain that does not depend on the pose."""
 
     joint_rate: tuple  # per link: (9, 9) map of X scaled by q̇_i before the rotation
-    rate_row: tuple  # per link: the row of X that q̇_i adds to (None for prismatic)
-    accel_row: tuple  # per link: the row of X that q̈_i adds to
+    revolute: np.ndarray  # indices of the revolute links: q̇_i adds to ω_z (row 2 of X)
+    accel_row: np.ndarray  # (n,): the row of X that q̈_i adds to (ω̇_z or v̇_z)
     wrench: np.ndarray  # (n, 6, 9): (F, N) of the link from its (ω, ω̇, v̇), linear part
     velocity: np.ndarray  # (n, 6, 9): (m ω × (ω × r), ω × (I ω)) = velocity vec(ω ωᵀ)
     select: np.ndarray  # (n, 6): the joint force/moment component along z_{i-1}
@@ -111,7 +111,7 @@ def _rotation_parts(alpha: np.ndarray) -> tuple:
 
 
 def _build_constants(p: _Params) -> _Constants:
-    rate, rate_row, accel_row = [], [], []
+    rate, accel_row = [], []
     wrench = np.zeros((p.n, 6, 9))
     select = np.zeros((p.n, 6))
     for i in range(p.n):
@@ -122,7 +122,6 @@ def _build_constants(p: _Params) -> _Constants:
         else:  # v̇ += 2 ω × z q̇ (Coriolis of the sliding joint)
             Z[6:9, 0:3] = 2.0 * _CROSS_Z
         rate.append(Z)
-        rate_row.append(2 if revolute else None)
         accel_row.append(5 if revolute else 8)
         m, r = p.mass[i], p.com[i]
         wrench[i, 0:3, 3:6] = -m * _skew(r)  # m ω̇ × r
@@ -136,7 +135,8 @@ def _build_constants(p: _Params) -> _Constants:
     velocity[:, 3:6] = np.einsum("abc,icd->iabd", _EPS, p.inertia).reshape(p.n, 3, 9)
     lever0 = np.zeros((p.n, 3))
     lever0[:, 0] = p.a
-    return _Constants(tuple(rate), tuple(rate_row), tuple(accel_row), wrench, velocity, select,
+    return _Constants(tuple(rate), np.flatnonzero(p.R), np.array(accel_row), wrench, velocity,
+                      select,
                       *_rotation_parts(p.alpha), lever0, p.axis_in_frame, _chain_key(p))
 
 
@@ -218,16 +218,19 @@ def rne_stacked(p: _Params, q: np.ndarray, qd: np.ndarray | None, qdd: np.ndarra
     N, K, n = qdd.shape
     qdd_c = qdd.transpose(0, 2, 1)  # (N, n, K)
     qd_c = None if qd is None else qd.transpose(0, 2, 1)
+    # each joint's own rate and acceleration enter its link's motion along z_{i-1}
+    U = np.zeros((N, n, 9, K))
+    U[:, np.arange(n), c.accel_row] = qdd_c
+    if qd_c is not None:
+        U[:, c.revolute, 2] = qd_c[:, c.revolute]
     X = np.zeros((N, 9, K))
     X[:, 6:9, :] = np.asarray(vd0, dtype=float)[:, None]
     wrenches = []
     for i in range(n):
-        if qd_c is not None:
-            X = X + (c.joint_rate[i] @ X) * qd_c[:, i, None, :]
-            if c.rate_row[i] is not None:
-                X[:, c.rate_row[i], :] += qd_c[:, i]
-        X[:, c.accel_row[i], :] += qdd_c[:, i]
-        X = B[:, i] @ X
+        if qd_c is None:
+            X = B[:, i] @ (X + U[:, i])
+        else:
+            X = B[:, i] @ (X + (c.joint_rate[i] @ X) * qd_c[:, i, None, :] + U[:, i])
         W = own[:, i] @ X
         if qd_c is not None:
             w = X[:, 0:3, :]
