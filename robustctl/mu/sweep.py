@@ -9,7 +9,7 @@ start, fewer soft-max stages). :attr:`MuResult.peak_gap` tells how far
 apart the peak's bounds are; :func:`robustctl.mu.mu_branch_and_bound` tightens them at one
 frequency. Lower bounds start from the upper bound's
 worst direction at each frequency plus seeded random starts. For a system, the peak of the upper
-bound is then refined between grid points (six 9-point zooms), and the
+bound is then refined between grid points (three 33-point zooms), and the
 lower bound at its peak gets the local ascent of :func:`robustctl.mu.lower.polish`.
 """
 
@@ -305,13 +305,18 @@ def _solve_upper(layout, M, theta_prev):
     return _solve(layout, M, theta_prev).upper
 
 
-def _refine_peak(layout, evaluate, omega, sol, k, solve, rounds=6):
+def _refine_peak(layout, evaluate, omega, sol, k, solve, rounds=3, points=33):
     """Zoom on the interval between the neighbours of grid point k; returns (peak, ω).
 
-    Each round's ends and middle are points of the round before (the first round's ends are
-    grid points): their bounds are reused, not solved again. ``solve(layout, M, theta_prev)``
-    gives the new points' bounds (:func:`_solve_upper`, or :func:`_solve_tight` when the
-    bounds disagree at the peak found with it).
+    Each round samples ``points`` frequencies and keeps the two spacings around its best, so
+    three rounds of 33 points end at a spacing of 1/8192 of the first interval. The rounds are
+    sequential and each solve of a few small matrices costs mostly its per-iteration overhead,
+    so few wide rounds cost less than many narrow ones of the same final spacing (six rounds
+    of 9 points: SCARA's sweeps spent half their time in the zoom). Each round's ends and middle
+    are points of the round before (the first round's ends are grid points): their bounds are
+    reused, not solved again. ``solve(layout, M, theta_prev)`` gives the new points' bounds
+    (:func:`_solve_upper`, or :func:`_solve_tight` when the bounds disagree at the peak found
+    with it).
     """
     lo = edge_lo = omega[max(k - 1, 0)]
     hi = edge_hi = omega[min(k + 1, omega.size - 1)]
@@ -319,7 +324,7 @@ def _refine_peak(layout, evaluate, omega, sol, k, solve, rounds=6):
     seen_w = omega[max(k - 1, 0) : k + 2]
     seen_u = sol.upper[max(k - 1, 0) : k + 2]
     for _ in range(rounds):
-        w = np.linspace(lo, hi, 9)
+        w = np.linspace(lo, hi, points)
         dist = np.abs(w[:, None] - seen_w[None, :])
         known = np.min(dist, axis=1) <= 1e-12 * w
         u = np.where(known, seen_u[np.argmin(dist, axis=1)], 0.0)
@@ -332,7 +337,7 @@ def _refine_peak(layout, evaluate, omega, sol, k, solve, rounds=6):
         j = int(np.argmax(u))
         if u[j] > best[0]:
             best = (float(u[j]), float(w[j]))
-        step = (hi - lo) / 8
+        step = (hi - lo) / (points - 1)
         lo, hi = max(w[j] - step, edge_lo), min(w[j] + step, edge_hi)
     return best
 
