@@ -149,3 +149,50 @@ def test_affine_needs_a_box():
     hull = PolytopicSystem([ct.ss(-1.0, 1, 1, 0)] * 3, [[0.0], [1.0], [3.0]])
     with pytest.raises(DimensionError, match="axis-aligned box"):
         quadratic_hinf(hull, lyapunov="affine", rate_bounds=[1.0])
+
+
+def _rate_design():
+    plant = PolytopicSystem.from_box(lambda q: ct.ss(-q[0], 1.0, 1.0, 0.0), [0.5], [2.0])
+    gen = PolytopicSystem([ct.ss(v.A, [[0, 1]], [[-1], [0], [-1]], [[1, 0], [0, 0.1], [1, 0]])
+                           for v in plant.vertices], plant.params)
+    return plant, lpv_hinfsyn(gen, 1, 1, lyapunov="affine", rate_bounds=[1.0])
+
+
+def test_controllers_along_are_the_row_by_row_controllers():
+    # the stacked rebuild must give controller_matrices' K(p, ṗ) to the bit, including the
+    # sequence of ρ hints (its first point has none: the scan), and ṗ beyond ν saturated
+    _, res = _rate_design()
+    t = np.linspace(0.0, 6.0, 700)
+    P = (1.25 + 0.75 * np.sin(t))[:, None]
+    Pd = (1.5 * np.cos(t))[:, None]
+    res._rho.pop("hint", None)
+    ref = [res.controller_matrices(p, pd) for p, pd in zip(P, Pd, strict=True)]
+    hint = res._rho["hint"]
+    res._rho.pop("hint")
+    got = res.controllers_along(P, Pd)
+    assert res._rho["hint"] == hint
+    for k in range(4):
+        np.testing.assert_array_equal(got[k], np.stack([m[k] for m in ref]))
+
+
+def test_controllers_along_scans_where_the_hint_fails():
+    # a ρ hint far too small for Φ > 0 fails at every point: each one then scans ρ alone, as
+    # controller_matrices does, and the stack still equals the row-by-row controllers
+    _, res = _rate_design()
+    P, Pd = np.array([[0.7], [1.1], [1.9]]), np.array([[0.3], [-0.2], [0.9]])
+    res._rho["hint"] = 1e-30
+    ref = [res.controller_matrices(p, pd) for p, pd in zip(P, Pd, strict=True)]
+    res._rho["hint"] = 1e-30
+    got = res.controllers_along(P, Pd)
+    for k in range(4):
+        np.testing.assert_array_equal(got[k], np.stack([m[k] for m in ref]))
+
+
+def test_controllers_along_bad_input():
+    _, res = _rate_design()
+    with pytest.raises(DimensionError, match=r"\(N, 1\)"):
+        res.controllers_along([[1.0]], [[0.0], [0.0]])
+    with pytest.raises(DimensionError, match=r"\(N, 1\)"):
+        res.controllers_along([1.0, 1.5], [0.0, 0.0])
+    with pytest.raises(UncertaintyError, match="outside"):
+        res.controllers_along([[1.0], [5.0]], [[0.0], [0.0]])

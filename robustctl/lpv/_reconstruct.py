@@ -60,32 +60,52 @@ class ExplicitControllers:
     Xcl: np.ndarray
 
 
+def _mT(X: np.ndarray) -> np.ndarray:
+    """Transpose of the last two axes (a stack of matrices transposes matrix by matrix)."""
+    return np.swapaxes(X, -1, -2)
+
+
+def _stacked(rows) -> np.ndarray:
+    """``np.block`` of 2-D blocks, or of stacks of them with equal leading axes."""
+    return np.concatenate([np.concatenate(r, axis=-1) for r in rows], axis=-2)
+
+
 def _basic(v: Partition, R: np.ndarray, S: np.ndarray, g: float):
-    n, (p1, m1) = v.A.shape[0], v.D11.shape
-    m2, p2 = v.B2.shape[1], v.C2.shape[0]
-    A, B1, C1 = v.A, v.B1, v.C1
-    Psi = np.block([
-        [A @ R + R @ A.T, A, B1, R @ C1.T],
-        [A.T, A.T @ S + S @ A, S @ B1, C1.T],
-        [B1.T, B1.T @ S, -g * np.eye(m1), v.D11.T],
-        [C1 @ R, C1, v.D11, -g * np.eye(p1)],
+    """Ψ, Γ, Λ of the basic LMI; the arrays of ``v``, R and S may carry leading (stack) axes."""
+    n, (p1, m1) = v.A.shape[-1], v.D11.shape[-2:]
+    m2, p2 = v.B2.shape[-1], v.C2.shape[-2]
+    A, B1, C1, D11 = v.A, v.B1, v.C1, v.D11
+    lead = np.broadcast_shapes(A.shape[:-2], R.shape[:-2], v.B2.shape[:-2], v.C2.shape[:-2])
+
+    def full(x):
+        return np.broadcast_to(x, lead + x.shape[-2:])
+
+    def zeros(r, c):
+        return np.zeros((*lead, r, c))
+
+    eye_n = full(np.eye(n))
+    Psi = _stacked([
+        [A @ R + R @ _mT(A), full(A), full(B1), R @ _mT(C1)],
+        [full(_mT(A)), _mT(A) @ S + S @ A, S @ B1, full(_mT(C1))],
+        [full(_mT(B1)), _mT(B1) @ S, full(-g * np.eye(m1)), full(_mT(D11))],
+        [C1 @ R, full(C1), full(D11), full(-g * np.eye(p1))],
     ])
-    Gam = np.block([
-        [np.zeros((n, n)), v.B2],
-        [np.eye(n), np.zeros((n, m2))],
-        [np.zeros((m1, n + m2))],
-        [np.zeros((p1, n)), v.D12],
+    Gam = _stacked([
+        [zeros(n, n), full(v.B2)],
+        [eye_n, zeros(n, m2)],
+        [zeros(m1, n + m2)],
+        [zeros(p1, n), full(v.D12)],
     ])
-    Lam = np.block([
-        [np.eye(n), np.zeros((n, n + m1 + p1))],
-        [np.zeros((p2, n)), v.C2, v.D21, np.zeros((p2, p1))],
+    Lam = _stacked([
+        [eye_n, zeros(n, n + m1 + p1)],
+        [zeros(p2, n), full(v.C2), full(v.D21), zeros(p2, p1)],
     ])
-    return (Psi + Psi.T) / 2, Gam, Lam
+    return (Psi + _mT(Psi)) / 2, Gam, Lam
 
 
 def _inv_sqrt(P: np.ndarray) -> np.ndarray:
     lam, U = np.linalg.eigh(P)
-    return (U / np.sqrt(lam)[None, :]) @ U.T
+    return (U / np.sqrt(lam)[..., None, :]) @ _mT(U)
 
 
 def _balanced(Psi, Gam, Lam, R, S):
@@ -95,17 +115,93 @@ def _balanced(Psi, Gam, Lam, R, S):
     the R and S blocks has a margin of its own size, whereas the raw Ψ hides the margin of the
     small-eigenvalue directions below the rounding of its largest entries.
     """
-    n = R.shape[0]
-    W = np.eye(Psi.shape[0])
-    W[:n, :n], W[n:2 * n, n:2 * n] = _inv_sqrt(R), _inv_sqrt(S)
-    P = W.T @ Psi @ W
-    return (P + P.T) / 2, W.T @ Gam, Lam @ W
+    n = R.shape[-1]
+    W = np.broadcast_to(np.eye(Psi.shape[-1]), Psi.shape).copy()
+    W[..., :n, :n], W[..., n:2 * n, n:2 * n] = _inv_sqrt(R), _inv_sqrt(S)
+    P = _mT(W) @ Psi @ W
+    return (P + _mT(P)) / 2, _mT(W) @ Gam, Lam @ W
 
 
-def _residual(Psi, Gam, Lam, G) -> float:
+def _residual(Psi, Gam, Lam, G):
     T = Gam @ G @ Lam
-    M = Psi + T + T.T
-    return float(np.linalg.eigvalsh(M)[-1]) / max(1.0, float(np.abs(M).max()))
+    M = Psi + T + _mT(T)
+    return np.linalg.eigvalsh(M)[..., -1] / np.maximum(1.0, np.abs(M).max(axis=(-2, -1)))
+
+
+def _prepared(v: Partition, R, S, g: float, rate=None):
+    """The balanced basic LMI ``(Ψ, Γ, Λ)`` at γ = g, with the rate terms ``diag(−Ṙ, Ṡ)``."""
+    Psi, Gam, Lam = _basic(v, R, S, g)
+    if rate is not None:
+        n = R.shape[-1]
+        Psi = Psi.copy()
+        Psi[..., :n, :n] -= rate[0]
+        Psi[..., n:2 * n, n:2 * n] += rate[1]
+    Psi, Gam, Lam = _balanced(Psi, Gam, Lam, R, S)
+    return Psi, Gam, Lam, np.abs(Psi).max(axis=(-2, -1)) / _norm_squared(Gam)
+
+
+def _norm_squared(G: np.ndarray) -> np.ndarray:
+    """``‖Γ‖₂²`` matrix by matrix, squared as a Python float (libm's ``pow``) as the scalar form
+    always did: numpy squares an array as ``x·x``, which differs from ``pow`` in the last bit at
+    some points, and the ρ scale must not depend on how many points are solved together."""
+    out = np.empty(G.shape[:-2])
+    for i in np.ndindex(G.shape[:-2]):
+        out[i] = float(np.linalg.norm(G[i], 2)) ** 2
+    return out
+
+
+def _cholesky(H: np.ndarray):
+    """Cholesky factors of a stack and which of them exist (identity where one does not)."""
+    try:
+        return np.linalg.cholesky(H), np.ones(H.shape[:-2], dtype=bool)
+    except np.linalg.LinAlgError:
+        if H.ndim == 2:
+            return np.eye(H.shape[-1]), np.zeros((), dtype=bool)
+    L, ok = np.empty_like(H), np.ones(H.shape[:-2], dtype=bool)
+    for i in np.ndindex(H.shape[:-2]):
+        try:
+            L[i] = np.linalg.cholesky(H[i])
+        except np.linalg.LinAlgError:
+            L[i], ok[i] = np.eye(H.shape[-1]), False
+    return L, ok
+
+
+def _lstsq(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``lstsq(A, B)`` matrix by matrix (numpy's lstsq takes no stacks)."""
+    if A.ndim == 2:
+        return np.linalg.lstsq(A, B, rcond=None)[0]
+    out = np.empty((*A.shape[:-2], A.shape[-1], B.shape[-1]))
+    for i in np.ndindex(A.shape[:-2]):
+        out[i] = np.linalg.lstsq(A[i], B[i], rcond=None)[0]
+    return out
+
+
+def _attempt(Psi, Gam, Lam, rho):
+    """The closed-form Ω̂ at ``rho`` and whether its basic LMI holds in floating point.
+
+    Works on one LMI or a stack (leading axes, ``rho`` one per LMI); ``ok`` is False where
+    ``Φ`` is not positive definite (ρ too small), Ω̂ is not finite or its LMI fails.
+    """
+    rho = np.asarray(rho, dtype=float)
+    H = rho[..., None, None] * (Gam @ _mT(Gam)) - Psi
+    L, ok = _cholesky((H + _mT(H)) / 2)
+    if not np.any(ok):
+        return None, ok
+    # Φ = H⁻¹ through its Cholesky factor: Λ Φ Λᵀ = Fᵀ F, Γᵀ Φ Λᵀ = Eᵀ F
+    F = np.linalg.solve(L, _mT(Lam))
+    E = np.linalg.solve(L, Gam)
+    G = -rho[..., None, None] * _mT(_lstsq(_mT(F) @ F, _mT(F) @ E))
+    finite = np.all(np.isfinite(G), axis=(-2, -1))
+    ok = ok & finite
+    res = _residual(Psi, Gam, Lam, np.where(finite[..., None, None], G, 0.0))
+    return G, ok & ~(res > -_MARGIN)
+
+
+def _rounded(G: np.ndarray) -> np.ndarray:
+    """Ω̂ with its rounding specks (below ``_ROUNDING`` of its largest entry) set to zero."""
+    G = G.copy()
+    G[np.abs(G) < _ROUNDING * np.abs(G).max(axis=(-2, -1), keepdims=True)] = 0.0
+    return G
 
 
 def _transformed(v: Partition, R, S, g: float, rate=None, rho_hint=None):
@@ -116,28 +212,12 @@ def _transformed(v: Partition, R, S, g: float, rate=None, rho_hint=None):
     used alone (one factorisation instead of the scan: for simulation loops).
     Returns ``(Ω̂, relative ρ)`` or ``(None, None)``.
     """
-    Psi, Gam, Lam = _basic(v, R, S, g)
-    if rate is not None:
-        n = R.shape[0]
-        Psi = Psi.copy()
-        Psi[:n, :n] -= rate[0]
-        Psi[n:2 * n, n:2 * n] += rate[1]
-    Psi, Gam, Lam = _balanced(Psi, Gam, Lam, R, S)
-    scale = float(np.abs(Psi).max()) / float(np.linalg.norm(Gam, 2)) ** 2
+    Psi, Gam, Lam, scale = _prepared(v, R, S, g, rate)
     best, best_norm, best_rho = None, np.inf, None
     grid = _RHO if rho_hint is None else np.concatenate([[rho_hint], _RHO])
     for k, rel in enumerate(grid):
-        rho = scale * rel
-        H = rho * (Gam @ Gam.T) - Psi
-        try:
-            L = np.linalg.cholesky((H + H.T) / 2)
-        except np.linalg.LinAlgError:
-            continue  # ρ too small: Φ is not positive definite
-        # Φ = H⁻¹ through its Cholesky factor: Λ Φ Λᵀ = Fᵀ F, Γᵀ Φ Λᵀ = Eᵀ F
-        F = np.linalg.solve(L, Lam.T)
-        E = np.linalg.solve(L, Gam)
-        G = -rho * np.linalg.lstsq(F.T @ F, F.T @ E, rcond=None)[0].T
-        if not np.all(np.isfinite(G)) or _residual(Psi, Gam, Lam, G) > -_MARGIN:
+        G, ok = _attempt(Psi, Gam, Lam, scale * rel)
+        if not ok:
             continue
         norm = float(np.linalg.norm(G, 2))
         if norm < best_norm:
@@ -145,8 +225,22 @@ def _transformed(v: Partition, R, S, g: float, rate=None, rho_hint=None):
         if k == 0 and rho_hint is not None:
             break
     if best is not None:
-        best[np.abs(best) < _ROUNDING * np.abs(best).max()] = 0.0
+        best = _rounded(best)
     return best, best_rho
+
+
+def _transformed_hinted(v: Partition, R, S, g: float, rate, rho: float):
+    """:func:`_transformed` with a hint that works, for a stack of points at once.
+
+    Returns ``(Ω̂, ok)``: where ``ok`` holds, Ω̂ is what :func:`_transformed` returns there
+    with ``rho_hint=rho`` (the hint tried first and used alone); elsewhere the hint fails and
+    the caller scans ρ point by point.
+    """
+    Psi, Gam, Lam, scale = _prepared(v, R, S, g, rate)
+    G, ok = _attempt(Psi, Gam, Lam, scale * rho)
+    if G is None:
+        return None, ok
+    return _rounded(np.where(ok[..., None, None], G, 0.0)), ok
 
 
 def _factors(R: np.ndarray, S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -2,20 +2,25 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 
 import control as ct
 import numpy as np
 
+from ..errors import DimensionError, SolverError
 from ..plant import Partition
 from ._pdl import LyapunovForm
 from ._plant import closed_loop, partition
-from ._reconstruct import _transformed
+from ._reconstruct import _stacked, _transformed, _transformed_hinted
 from .gridded import GriddedSystem
 from .polytope import PolytopicSystem
 from .result import _undo_d22
 
 __all__ = ["RateBoundedResult", "controller_data", "lyapunov_pair", "rate_residual"]
+
+# Points whose basic LMIs controllers_along factorises as one stack: a bound on the work redone
+# after a point where the previous ρ fails (none does along the SCARA trajectories).
+_CHUNK = 512
 
 
 def lyapunov_pair(form: LyapunovForm, Rk, Sk, p, pdot):
@@ -42,15 +47,52 @@ def controller_data(v: Partition, R, S, dR, dS, gamma: float, rho_hint=None):
     if out[0] is None:
         return None
     Oh, rho = out
-    n = v.A.shape[0]
-    Ah, Bh, Ch, Dk = Oh[:n, :n] + S @ dR, Oh[:n, n:], Oh[n:, :n], Oh[n:, n:]
+    Om = _change_of_variables(v, R, S, dR, Oh)
+    return Om if np.all(np.isfinite(Om)) else None, rho
+
+
+def _change_of_variables(v: Partition, R, S, dR, Oh: np.ndarray) -> np.ndarray:
+    """``[[Ak, Bk], [Ck, Dk]]`` from Ω̂ (:func:`controller_data`); leading (stack) axes allowed."""
+    n = v.A.shape[-1]
+    Ah, Bh, Ch, Dk = (Oh[..., :n, :n] + S @ dR, Oh[..., :n, n:], Oh[..., n:, :n],
+                      Oh[..., n:, n:])
     N = np.eye(n) - S @ R
     Ck = Ch - Dk @ v.C2 @ R
     Bk = np.linalg.solve(N, Bh - S @ v.B2 @ Dk)
     Ak = np.linalg.solve(N, Ah - N @ Bk @ v.C2 @ R - S @ v.B2 @ Ck
                          - S @ (v.A + v.B2 @ Dk @ v.C2) @ R)
-    Om = np.block([[Ak, Bk], [Ck, Dk]])
-    return Om if np.all(np.isfinite(Om)) else None, rho
+    return _stacked([[Ak, Bk], [Ck, Dk]])
+
+
+def _lyapunov_stack(form: LyapunovForm, Rk, Sk, P: np.ndarray, Pd: np.ndarray):
+    """:func:`lyapunov_pair` at the rows of ``P`` and ``Pd``, as ``(N, n, n)`` stacks.
+
+    The sums over the basis are taken point by point, as :func:`lyapunov_pair` takes them: the
+    controller rebuilt from R, S amplifies a rounding difference in them ~1e9-fold (a batched
+    product sums in another order), and the stack is meant to give the row-by-row controllers.
+    """
+    out = [np.empty((P.shape[0], *np.shape(X)[1:])) for X in (Rk, Sk, Rk, Sk)]
+    for i, (p, pd) in enumerate(zip(P, Pd, strict=True)):
+        f, q = form.values(p), form.rates(p, pd[None, :])[0]
+        for M, w, X in zip(out, (f, f, q, q), (Rk, Sk, Rk, Sk), strict=True):
+            M[i] = np.tensordot(w, np.asarray(X), axes=1)
+    return tuple((M + np.swapaxes(M, -1, -2)) / 2 for M in out)
+
+
+def _combined(parts: list[Partition], alpha: np.ndarray) -> Partition:
+    """:meth:`Partition.combine` at each row of ``alpha``, stacked (point by point, as above)."""
+    mats = {}
+    for name in ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21", "D22"):
+        X = np.stack([getattr(v, name) for v in parts])
+        mats[name] = np.stack([np.tensordot(a, X, axes=1) for a in alpha])
+    return replace(parts[0], **mats)
+
+
+def _rows(v: Partition, sl: slice) -> Partition:
+    """The points ``sl`` of a stacked Partition."""
+    mats = {f.name: getattr(v, f.name)[sl] for f in fields(v)
+            if isinstance(getattr(v, f.name), np.ndarray)}
+    return replace(v, **mats)
 
 
 def closed_lyapunov(R, S, dR, dS):
@@ -152,10 +194,13 @@ class RateBoundedResult:
         """States of the scheduled controller (those of the generalized plant)."""
         return self.plant.nstates
 
-    def _part(self, p) -> Partition:
+    def _verts(self) -> list[Partition]:
         if "verts" not in self._rho:  # split once: simulation loops call this per step
             self._rho["verts"] = partition(self.plant, self.nmeas, self.ncon)
-        return Partition.combine(self._rho["verts"], self.plant.coordinates(p))
+        return self._rho["verts"]
+
+    def _part(self, p) -> Partition:
+        return Partition.combine(self._verts(), self.plant.coordinates(p))
 
     def lyapunov_at(self, p) -> tuple[np.ndarray, np.ndarray]:
         """``(R(p), S(p))`` in the plant's state coordinates."""
@@ -175,8 +220,6 @@ class RateBoundedResult:
         out = controller_data(v, *pair, (1 + self.backoff) * self.gamma_opt,
                               self._rho.get("hint"))
         if out is None or out[0] is None:
-            from ..errors import SolverError
-
             raise SolverError(
                 f"no controller could be rebuilt at p = {p.tolist()}, pdot = {pdot.tolist()} "
                 "(outside the design's parameter or rate box?)"
@@ -192,6 +235,61 @@ class RateBoundedResult:
         """
         nk = self.plant.nstates
         return _undo_d22(self._core(p, pdot), self.D22, nk)
+
+    def controllers_along(self, params, rates) -> tuple[np.ndarray, ...]:
+        """``(Ak, Bk, Ck, Dk)`` of ``K(p_j, ṗ_j)`` for the rows of ``params`` and ``rates``.
+
+        The controllers of :meth:`controller_matrices` called row by row, stacked ``(N, ., .)``:
+        each point's ρ is the previous point's when that one works there (the hint of the
+        row-by-row calls), and where it does not, that point alone scans ρ as
+        :meth:`controller_matrices` does. The basic LMIs of the points sharing a ρ are factorised
+        as stacks, which is what makes rebuilding K at every output time of a simulation cheap.
+
+        Raises
+        ------
+        DimensionError
+            ``params`` and ``rates`` not both ``(N, nparams)``.
+        UncertaintyError
+            A point outside the design's parameter box.
+        SolverError
+            A point where no controller can be rebuilt.
+        """
+        P = np.asarray(params, dtype=float)
+        Pd = np.asarray(rates, dtype=float)
+        k = self.plant.nparams
+        if P.ndim != 2 or P.shape[1] != k or Pd.shape != P.shape:
+            raise DimensionError(f"params and rates must both be (N, {k}) arrays; got shapes "
+                                 f"{np.shape(params)} and {np.shape(rates)}")
+        Pd = np.clip(Pd, -self.rate_bounds, self.rate_bounds)
+        alpha = np.array([self.plant.coordinates(p) for p in P])
+        v = _combined(self._verts(), alpha).scaled(self.scaling)
+        R, S, dR, dS = _lyapunov_stack(self.form, self.R_coeffs, self.S_coeffs, P, Pd)
+        g = (1 + self.backoff) * self.gamma_opt
+        nk = self.plant.nstates
+        Om = np.empty((P.shape[0], nk + self.ncon, nk + self.nmeas))
+        j = 0
+        while j < P.shape[0]:
+            hint = self._rho.get("hint")
+            if hint is not None:
+                sl = slice(j, min(P.shape[0], j + _CHUNK))
+                j += self._hinted(_rows(v, sl), R[sl], S[sl], dR[sl], dS[sl], g, hint, Om[sl])
+                if j == sl.stop:
+                    continue
+            Om[j] = self._core(P[j], Pd[j])  # no ρ yet, or the previous one fails here
+            j += 1
+        return _undo_d22(Om, self.D22, nk)
+
+    @staticmethod
+    def _hinted(v: Partition, R, S, dR, dS, g: float, hint: float, out: np.ndarray) -> int:
+        """Controllers at the hint ρ into ``out``, up to the first point where it fails."""
+        Oh, ok = _transformed_hinted(v, R, S, g, (dR, dS), hint)
+        if Oh is None:
+            return 0
+        Om = _change_of_variables(v, R, S, dR, Oh)
+        ok &= np.all(np.isfinite(Om), axis=(-2, -1))
+        m = int(np.argmin(ok)) if not np.all(ok) else ok.size
+        out[:m] = Om[:m]
+        return m
 
     def controller_at(self, p, pdot=None) -> ct.StateSpace:
         """The controller ``u = K(p, ṗ) y`` as a state-space system."""

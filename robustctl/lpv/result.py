@@ -21,11 +21,12 @@ def _undo_d22(Om: np.ndarray, D22: np.ndarray, nk: int) -> tuple[np.ndarray, ...
     """Controller for the true plant from the one designed with ``y~ = y - D22 u`` (D22 = 0).
 
     ``u = Ck xk + Dk (y - D22 u)`` gives ``u = Q (Ck xk + Dk y)`` with ``Q = (I + Dk D22)^-1``.
+    ``Om`` may be a stack ``(N, ., .)`` of controllers (the leading axes carry through).
     """
-    Ak, Bk, Ck, Dk = Om[:nk, :nk], Om[:nk, nk:], Om[nk:, :nk], Om[nk:, nk:]
+    Ak, Bk, Ck, Dk = Om[..., :nk, :nk], Om[..., :nk, nk:], Om[..., nk:, :nk], Om[..., nk:, nk:]
     if not np.any(D22):
         return Ak, Bk, Ck, Dk
-    Q = np.linalg.inv(np.eye(Dk.shape[0]) + Dk @ D22)
+    Q = np.linalg.inv(np.eye(Dk.shape[-2]) + Dk @ D22)
     return (Ak - Bk @ D22 @ Q @ Ck, Bk - Bk @ D22 @ Q @ Dk, Q @ Ck, Q @ Dk)
 
 
@@ -117,20 +118,46 @@ class LPVResult(Summarized):
     def _omegas(self) -> np.ndarray:
         return np.stack([_omega(K) for K in self.vertex_controllers])
 
+    @functools.cached_property
+    def _omega_rows(self) -> np.ndarray:
+        return self._omegas.reshape(self._omegas.shape[0], -1)
+
     def _core(self, p) -> np.ndarray:
         return np.tensordot(self.plant.coordinates(p), self._omegas, axes=1)
 
     def controller_matrices(self, p) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(Ak, Bk, Ck, Dk)`` of :meth:`controller_at` as arrays (fast: for simulation loops)."""
+        return self.controller_from_coordinates(self.plant.coordinates(p))
+
+    def controller_from_coordinates(self, alpha) -> tuple[np.ndarray, ...]:
+        """:meth:`controller_matrices` at the point whose convex weights (``plant.coordinates``)
+        are ``alpha``; a ``(N, r)`` stack of weights gives ``(N, ., .)`` stacks.
+
+        A simulation whose plant sits on the design's parameter points computes the weights once
+        for both.
+        """
         nk = self.vertex_controllers[0].nstates
-        Ak, Bk, Ck, Dk = _undo_d22(self._core(p), self.D22, nk)
+        a = np.asarray(alpha, dtype=float)
+        # Σ α_i Ω_i as np.tensordot forms it (one dot of the weights with the stacked rows)
+        Om = np.dot(a.reshape(-1, a.shape[-1]), self._omega_rows).reshape(
+            a.shape[:-1] + self._omegas.shape[1:])
+        Ak, Bk, Ck, Dk = _undo_d22(Om, self.D22, nk)
         W = self.prefilter
         if W is None:
             return Ak, Bk, Ck, Dk
         Aw, Bw, Cw, Dw = (np.asarray(x, dtype=float) for x in (W.A, W.B, W.C, W.D))
+        lead = Ak.shape[:-2]
         # u_plant = W_f u: states (xk, xw), the filter driven by the core controller's output
-        A = np.block([[Ak, np.zeros((nk, Aw.shape[0]))], [Bw @ Ck, Aw]])
-        return A, np.vstack([Bk, Bw @ Dk]), np.hstack([Dw @ Ck, Cw]), Dw @ Dk
+        A = np.concatenate([
+            np.concatenate([Ak, np.zeros((*lead, nk, Aw.shape[0]))], axis=-1),
+            np.concatenate([Bw @ Ck, np.broadcast_to(Aw, lead + Aw.shape)], axis=-1)], axis=-2)
+        return (A, np.concatenate([Bk, Bw @ Dk], axis=-2),
+                np.concatenate([Dw @ Ck, np.broadcast_to(Cw, lead + Cw.shape)], axis=-1), Dw @ Dk)
+
+    def controllers_along(self, params) -> tuple[np.ndarray, ...]:
+        """:meth:`controller_matrices` at the rows of ``params``, stacked ``(N, ., .)``."""
+        return self.controller_from_coordinates(
+            np.array([self.plant.coordinates(p) for p in np.atleast_2d(params)]))
 
     def controller_at(self, p) -> ct.StateSpace:
         """The implemented controller ``u = K(p) y`` at parameter ``p``.
