@@ -118,3 +118,69 @@ def test_bad_inputs(design):
         simulate_lpv(plant, "K", lambda _t: [2.0], t, lambda _t: 1.0)
     with pytest.raises(DimensionError, match="r != 0"):
         tracking_metrics(t, t, 0.0)
+
+
+def _loops(plant, res, **channels):
+    from robustctl.lpv.simulate import _FrozenLoops, _loop
+
+    return _FrozenLoops(plant, res, _loop(plant, res, channels.get("u"), channels.get("y")))
+
+
+def test_fast_loop_is_the_general_loop(design):
+    # the right-hand side's loop (shared weights, Du = 0 written out) against _closed_loop,
+    # the general algebra with (I + Dk Du)^-1: the same numbers to the bit
+    from robustctl.lpv.simulate import _closed_loop
+
+    plant, res = design
+    loops = _loops(plant, res)
+    assert loops.shared and loops.proper
+    for p in ([1.0], [1.7], [3.0]):
+        A, B = loops.state_matrices(p)
+        Ar, Br, Cr, Dr = _closed_loop(plant, res, loops.loop, p)
+        np.testing.assert_array_equal(A, Ar)
+        np.testing.assert_array_equal(B, Br)
+    P = np.array([[1.0], [1.7], [3.0]])
+    C, D = loops.output_matrices(P)
+    for j, p in enumerate(P):
+        _, _, Cr, Dr = _closed_loop(plant, res, loops.loop, p)
+        np.testing.assert_allclose(C[j], Cr, rtol=1e-15, atol=0)
+        np.testing.assert_allclose(D[j], Dr, rtol=1e-15, atol=0)
+
+
+def test_loop_with_feedthrough_and_scattered_channels():
+    # Du != 0 (the general path, I + Dk Du inverted) and channels that are not one run of
+    # indices (fancy indexing instead of slices): the state and output matrices of the batched
+    # and the per-point forms agree, and the simulation runs
+    from robustctl.lpv.simulate import _closed_loop
+
+    def plant_at(q):
+        return ct.ss([[-q[0]]], [[1.0, 0.5, 1.0]], [[1.0], [2.0]],
+                     [[0.0, 0.0, 0.2], [0.0, 0.0, 0.0]])
+
+    plant = PolytopicSystem.from_box(plant_at, [1.0], [2.0])
+    gen = PolytopicSystem([ct.ss(v.A, [[0.0, 1.0]], [[-1.0], [0.0], [-1.0]],
+                                 [[1.0, 0.0], [0.0, 0.1], [1.0, 0.0]])
+                           for v in plant.vertices], plant.params)
+    res = lpv_hinfsyn(gen, 1, 1)
+    loops = _loops(plant, res, u=[2], y=[0])
+    assert not loops.proper and loops._cuts is not None
+    scattered = _loops(plant, res, u=[1], y=[1])
+    assert scattered.proper and scattered._cuts is None
+    for lp in (loops, scattered):
+        for p in ([1.2], [1.9]):
+            Ar, Br, Cr, Dr = _closed_loop(plant, res, lp.loop, p)
+            A, B = lp.state_matrices(p)
+            np.testing.assert_array_equal(A, Ar)
+            np.testing.assert_array_equal(B, Br)
+            C, D = lp.output_matrices(np.array([p]))
+            np.testing.assert_allclose(C[0], Cr, rtol=1e-14, atol=1e-15)
+            np.testing.assert_allclose(D[0], Dr, rtol=1e-14, atol=1e-15)
+    out = simulate_lpv(plant, res, lambda tt: [1.5 + 0.4 * np.sin(tt)], np.linspace(0, 2, 21),
+                       lambda tt: 1.0, control_inputs=[2], measured_outputs=[0])
+    assert np.all(np.isfinite(out["y"]))
+
+
+def test_bad_trajectory_shape(design):
+    plant, res = design
+    with pytest.raises(DimensionError, match="p_of_t"):
+        simulate_lpv(plant, res, lambda _t: [2.0, 1.0], np.linspace(0.0, 1.0, 5), lambda _t: 1.0)

@@ -392,17 +392,29 @@ class PolytopicSystem(_SystemStack):
             If ``p`` lies outside the polytope.
         """
         q = self._as_param(p)
-        lower, upper = self._bounds
-        scale = np.maximum(np.abs(lower), np.abs(upper)) + (upper - lower)
-        if np.any(q < lower - _GEOM_TOL * scale) or np.any(q > upper + _GEOM_TOL * scale):
+        scale, below, above = self._limits
+        if (q < below).any() or (q > above).any():
             raise self._outside(q)
         if self._box is not None:
-            lo, hi, bits = self._box
-            t = np.clip((q - lo) / (hi - lo), 0.0, 1.0)
-            return np.prod(np.where(bits == 1, t, 1.0 - t), axis=1)
+            lo, width, upper_bit = self._box_weights
+            t = np.minimum(np.maximum((q - lo) / width, 0.0), 1.0)
+            return np.where(upper_bit, t, 1.0 - t).prod(axis=1)
         if self.nvertices == 1:
             return np.ones(1)
         return self._lp_coordinates(q, scale)
+
+    @functools.cached_property
+    def _limits(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        # per-parameter scale and the tolerant bounds of the "inside" test, fixed by the
+        # read-only vertex parameters (coordinates runs at every integrator step)
+        lower, upper = self._bounds
+        scale = np.maximum(np.abs(lower), np.abs(upper)) + (upper - lower)
+        return scale, lower - _GEOM_TOL * scale, upper + _GEOM_TOL * scale
+
+    @functools.cached_property
+    def _box_weights(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        lo, hi, bits = self._box
+        return lo, hi - lo, bits == 1
 
     def _lp_coordinates(self, q: np.ndarray, scale: np.ndarray) -> np.ndarray:
         r, k = self._params.shape

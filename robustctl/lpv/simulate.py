@@ -19,7 +19,7 @@ from scipy.integrate import solve_ivp
 from ..errors import DimensionError, SolverError
 from ..stability import pole_stability
 from .gridded import GriddedSystem
-from .polytope import PolytopicSystem
+from .polytope import PolytopicSystem, weighted_matrix
 from .rate_result import RateBoundedResult
 from .result import LPVResult
 
@@ -75,58 +75,168 @@ def _rate(p_of_t: Callable[[float], np.ndarray], tt: float, h: float) -> np.ndar
 class _Schedule:
     """``K(p(t), ṗ(t))`` of a rate-bounded design sampled at the output times, linear in between.
 
-    Rebuilding K(p, ṗ) takes milliseconds (a factorisation of the basic LMI), and an implicit
-    integrator asks for it thousands of times per second of a fast trajectory; sampling it on
-    the output grid is the first-order-hold implementation of the scheduler.
+    Rebuilding K(p, ṗ) takes milliseconds point by point (a factorisation of the basic LMI),
+    and an implicit integrator asks for it thousands of times per second of a fast trajectory;
+    sampling it on the output grid is the first-order-hold implementation of the scheduler. The
+    samples come from :meth:`RateBoundedResult.controllers_along` (the basic LMIs of all output
+    times factorised as stacks).
     """
 
-    def __init__(self, result, p_of_t, t: np.ndarray, h: float):
-        self.pdot = np.array([_rate(p_of_t, tt, h) for tt in t])
-        mats = [result.controller_matrices(p_of_t(tt), pd) for tt, pd in zip(t, self.pdot,
-                                                                          strict=True)]
+    def __init__(self, result, P: np.ndarray, pdot: np.ndarray, t: np.ndarray):
+        self.pdot = pdot
         self.t = t
-        self.mats = [np.stack([m[k] for m in mats]) for k in range(4)]
+        self.mats = list(result.controllers_along(P, pdot))
+        # the four matrices side by side, so that one interpolation serves them all
+        self._flat = np.hstack([M.reshape(t.size, -1) for M in self.mats])
+        ends = np.cumsum([0] + [M[0].size for M in self.mats])
+        self._parts = [(slice(a, b), M.shape[1:])
+                       for a, b, M in zip(ends[:-1], ends[1:], self.mats, strict=True)]
 
     def __call__(self, tt: float):
-        j = int(np.clip(np.searchsorted(self.t, tt) - 1, 0, self.t.size - 2))
-        w = float(np.clip((tt - self.t[j]) / (self.t[j + 1] - self.t[j]), 0.0, 1.0))
-        return tuple((1 - w) * M[j] + w * M[j + 1] for M in self.mats)
+        j = min(max(int(np.searchsorted(self.t, tt)) - 1, 0), self.t.size - 2)
+        w = float(min(max((tt - self.t[j]) / (self.t[j + 1] - self.t[j]), 0.0), 1.0))
+        K = (1 - w) * self._flat[j] + w * self._flat[j + 1]
+        return tuple(K[sl].reshape(shape) for sl, shape in self._parts)
+
+
+def _blocks(psys: PolytopicSystem | GriddedSystem, loop: _Loop, S: np.ndarray):
+    """``(A, Bu, Bd, C, Du, Dd)`` of the loop from system matrices ``S`` (leading axes allowed)."""
+    n = psys.nstates
+    A, B, C, D = S[..., :n, :n], S[..., :n, n:], S[..., n:, :n], S[..., n:, n:]
+    Dy = D[..., loop.y, :]
+    return A, B[..., loop.u], B[..., loop.d], C[..., loop.y, :], Dy[..., loop.u], Dy[..., loop.d]
+
+
+def _as_slice(ix: np.ndarray, offset: int) -> slice | None:
+    """``offset + ix`` as a slice when ``ix`` is a run of consecutive indices (else None)."""
+    if ix.size and np.any(np.diff(ix) != 1):
+        return None
+    start = offset + (int(ix[0]) if ix.size else 0)
+    return slice(start, start + ix.size)
+
+
+def _gains(Du, Dd, C, K, p):
+    """``u = U z + Ur r + Ud d``, ``e = E z + Er r + Ed d`` of the loop (leading axes allowed)."""
+    Ak, _, Ck, Dk = K
+    nk, ny = Ak.shape[-1], C.shape[-2]
+    lead = np.broadcast_shapes(*(X.shape[:-2] for X in (Du, Dd, C, Ck, Dk)))
+    try:
+        M = np.linalg.inv(np.eye(Dk.shape[-2]) + Dk @ Du)
+    except np.linalg.LinAlgError as exc:
+        raise SolverError(
+            f"the loop is ill-posed at p = {np.ravel(p).tolist()}: I + Dk Du is singular"
+        ) from exc
+    # u = Ux x + Uk xk + Ur r + Ud d;  e = r - C x - Du u - Dd d
+    U = _hstack([-M @ Dk @ C, M @ Ck], lead)
+    Ur, Ud = M @ Dk, -M @ Dk @ Dd
+    E = _hstack([-C, np.zeros((ny, nk))], lead) - Du @ U
+    Er, Ed = np.eye(ny) - Du @ Ur, -Dd - Du @ Ud
+    return U, Ur, Ud, E, Er, Ed
+
+
+def _hstack(blocks, lead: tuple[int, ...]) -> np.ndarray:
+    """``np.hstack`` of matrices or of stacks of them (each broadcast to the leading axes)."""
+    return np.concatenate([np.broadcast_to(X, lead + X.shape[-2:]) for X in blocks], axis=-1)
 
 
 def _closed_loop(
     psys: PolytopicSystem | GriddedSystem, result, loop: _Loop, p, pdot=None, K=None
 ):
     """``(A_cl, B_cl, C_cl, D_cl)`` of the frozen loop: inputs (r, d), outputs (y, u, e)."""
-    S, n = psys.system_matrix_at(p), psys.nstates
-    A, B, C, D = S[:n, :n], S[:n, n:], S[n:, :n], S[n:, n:]
-    Bu, Bd, C, Du, Dd = (
-        B[:, loop.u],
-        B[:, loop.d],
-        C[loop.y],
-        D[np.ix_(loop.y, loop.u)],
-        D[np.ix_(loop.y, loop.d)],
-    )
-    Ak, Bk, Ck, Dk = _controller(result, p, pdot) if K is None else K
-    nk, ny = Ak.shape[0], C.shape[0]
-    try:
-        M = np.linalg.inv(np.eye(Dk.shape[0]) + Dk @ Du)
-    except np.linalg.LinAlgError as exc:
-        raise SolverError(
-            f"the loop is ill-posed at p = {np.ravel(p).tolist()}: I + Dk Du is singular"
-        ) from exc
-    # u = Ux x + Uk xk + Ur r + Ud d;  e = r - C x - Du u - Dd d
-    U = np.hstack([-M @ Dk @ C, M @ Ck])
-    Ur, Ud = M @ Dk, -M @ Dk @ Dd
-    E = np.hstack([-C, np.zeros((ny, nk))]) - Du @ U
-    Er, Ed = np.eye(ny) - Du @ Ur, -Dd - Du @ Ud
+    A, Bu, Bd, C, Du, Dd = _blocks(psys, loop, psys.system_matrix_at(p))
+    K = _controller(result, p, pdot) if K is None else K
+    Ak, Bk = K[0], K[1]
+    n = A.shape[0]
+    U, Ur, Ud, E, Er, Ed = _gains(Du, Dd, C, K, p)
     Acl = np.vstack([Bu @ U, Bk @ E])  # + diag(A, Ak): added in place (np.block is slow)
     Acl[:n, :n] += A
     Acl[n:, n:] += Ak
     Bcl = np.vstack([np.hstack([Bu @ Ur, Bd + Bu @ Ud]), np.hstack([Bk @ Er, Bk @ Ed])])
-    Y = np.hstack([C, np.zeros((ny, nk))]) + Du @ U
-    Ccl = np.vstack([Y, U, E])
-    Dcl = np.vstack([np.hstack([Du @ Ur, Dd + Du @ Ud]), np.hstack([Ur, Ud]), np.hstack([Er, Ed])])
+    Ccl, Dcl = _output_matrices(C, Du, Dd, U, Ur, Ud, E, Er, Ed)
     return Acl, Bcl, Ccl, Dcl
+
+
+def _output_matrices(C, Du, Dd, U, Ur, Ud, E, Er, Ed):
+    """``C_cl, D_cl`` of the loop's outputs (y, u, e) from its gains (leading axes allowed)."""
+    lead = U.shape[:-2]
+    ny, nk = C.shape[-2], U.shape[-1] - C.shape[-1]
+    Y = _hstack([C, np.zeros((ny, nk))], lead) + Du @ U
+    Ccl = np.concatenate([Y, U, E], axis=-2)
+    Dcl = np.concatenate([_hstack([Du @ Ur, Dd + Du @ Ud], lead), _hstack([Ur, Ud], lead),
+                          _hstack([Er, Ed], lead)], axis=-2)
+    return Ccl, Dcl
+
+
+class _FrozenLoops:
+    """``(A_cl, B_cl)`` of the loop at one ``p`` (the integrator's right-hand side) and
+    ``(C_cl, D_cl)`` at all output times at once.
+
+    Built once per simulation: the plant's and the design's convex weights are shared when they
+    sit on the same parameter points (one ``coordinates`` call instead of two), and a plant
+    whose ``Du`` (controls to measurements) is zero at every vertex takes the loop with
+    ``(I + Dk Du)⁻¹ = I`` written out, which is the same arithmetic without the products by
+    zero blocks (:func:`_closed_loop` is the general form; the tests pin one on the other).
+    """
+
+    def __init__(self, psys, result, loop: _Loop):
+        self.psys, self.result, self.loop = psys, result, loop
+        S = psys.system_matrices
+        self.proper = not np.any(S[:, psys.nstates:, psys.nstates:][:, loop.y][:, :, loop.u])
+        self.shared = (isinstance(result, LPVResult) and type(result.plant) is type(psys)
+                       and np.array_equal(result.plant.params, psys.params))
+        n = psys.nstates
+        # the channels as slices of the system matrix where they are contiguous (views, not
+        # the copies of fancy indexing)
+        u, d, y = (_as_slice(ix, n) for ix in (loop.u, loop.d, loop.y))
+        self._cuts = None if None in (u, d, y) else (n, u, d, y)
+
+    def _plant(self, S: np.ndarray):
+        if self._cuts is None:
+            return _blocks(self.psys, self.loop, S)
+        n, u, d, y = self._cuts
+        return S[:n, :n], S[:n, u], S[:n, d], S[y, :n], S[y, u], S[y, d]
+
+    def state_matrices(self, p, K=None):
+        """``(A_cl, B_cl)`` at ``p`` with the design's ``K(p)`` or the given ``K``."""
+        alpha = self.psys.coordinates(p)
+        S = weighted_matrix(alpha, self.psys.system_matrices)
+        if K is None:
+            K = (self.result.controller_from_coordinates(alpha) if self.shared
+                 else self.result.controller_matrices(p))
+        if not self.proper:
+            Acl, Bcl, _, _ = _closed_loop(self.psys, self.result, self.loop, p, K=K)
+            return Acl, Bcl
+        A, Bu, Bd, C, _, Dd = self._plant(S)
+        Ak, Bk, Ck, Dk = K
+        n, nk, ny = A.shape[0], Ak.shape[0], C.shape[0]
+        Acl = np.empty((n + nk, n + nk))
+        Acl[:n, :n] = A - Bu @ (Dk @ C)
+        Acl[:n, n:] = Bu @ Ck
+        Acl[n:, :n] = -(Bk @ C)
+        Acl[n:, n:] = Ak
+        Bcl = np.empty((n + nk, ny + Dd.shape[1]))
+        Bcl[:n, :ny] = Bu @ Dk
+        Bcl[:n, ny:] = Bd - Bu @ (Dk @ Dd)
+        Bcl[n:, :ny] = Bk
+        Bcl[n:, ny:] = -(Bk @ Dd)
+        return Acl, Bcl
+
+    def output_matrices(self, P: np.ndarray, K=None):
+        """``(C_cl, D_cl)`` stacked over the rows of ``P`` (K: stacked controllers, or the
+        design's at each row)."""
+        alpha = np.array([self.psys.coordinates(p) for p in P])
+        S = np.tensordot(alpha, self.psys.system_matrices, axes=1)
+        if K is None:
+            K = (self.result.controller_from_coordinates(alpha) if self.shared
+                 else self.result.controllers_along(P))
+        _, _, _, C, Du, Dd = _blocks(self.psys, self.loop, S)
+        try:
+            gains = _gains(Du, Dd, C, K, P)
+        except SolverError:  # name the point: the loop of the first singular one
+            for j, p in enumerate(P):
+                _gains(Du[j], Dd[j], C[j], tuple(M[j] for M in K), p)
+            raise
+        return _output_matrices(C, Du, Dd, *gains)
 
 
 def _signal(f, t: np.ndarray, width: int, name: str) -> np.ndarray:
@@ -203,47 +313,43 @@ def simulate_lpv(
     dfun = (lambda _t: np.zeros(nd)) if d_of_t is None else d_of_t
 
     h = 1e-6 * max(1.0, float(t[-1] - t[0]))
-    sched = _Schedule(result, p_of_t, t, h) if isinstance(result, RateBoundedResult) else None
-
-    def gain(tt):
-        return None if sched is None else sched(tt)
-
+    P = _signal(p_of_t, t, psys.nparams, "p_of_t")
+    Pd = np.array([_rate(p_of_t, tt, h) for tt in t])
+    sched = _Schedule(result, P, Pd, t) if isinstance(result, RateBoundedResult) else None
+    loops = _FrozenLoops(psys, result, loop)
     last: dict = {}
 
     def frozen(tt):
         # Radau asks for the Jacobian at the time of its last right-hand side: one loop serves both
         if last.get("t") != tt:
-            last["t"], last["loop"] = tt, _closed_loop(psys, result, loop, p_of_t(tt), K=gain(tt))
+            K = None if sched is None else sched(tt)
+            last["t"], last["loop"] = tt, loops.state_matrices(p_of_t(tt), K)
         return last["loop"]
 
     def rhs(tt, z):
-        Acl, Bcl, _, _ = frozen(tt)
+        Acl, Bcl = frozen(tt)
         v = np.concatenate([np.atleast_1d(r_of_t(tt)), np.atleast_1d(dfun(tt))]).astype(float)
         return Acl @ z + Bcl @ v
 
     def jac(tt, z):
         return frozen(tt)[0]
 
-    nz = psys.nstates + _controller(result, p_of_t(t[0]), None)[0].shape[0]
+    nz = psys.nstates + _controller(result, P[0], None)[0].shape[0]
     sol = solve_ivp(
         rhs, (t[0], t[-1]), np.zeros(nz), method=method, t_eval=t, jac=jac, rtol=rtol, atol=atol
     )
     if not sol.success:
         raise SolverError(f"solve_ivp ({method}) failed: {sol.message}")
-    return _outputs(psys, result, loop, t, sol.y.T, p_of_t, r_of_t, dfun, h, sched)
+    return _outputs(loops, t, sol.y.T, P, Pd, r_of_t, dfun, sched)
 
 
-def _outputs(psys, result, loop, t, Z, p_of_t, r_of_t, dfun, h, sched) -> dict[str, np.ndarray]:
-    ny, nu, n = loop.y.size, loop.u.size, psys.nstates
-    P = _signal(p_of_t, t, psys.nparams, "p_of_t")
+def _outputs(loops: _FrozenLoops, t, Z, P, Pd, r_of_t, dfun, sched) -> dict[str, np.ndarray]:
+    loop, n = loops.loop, loops.psys.nstates
+    ny, nu = loop.y.size, loop.u.size
     R = _signal(r_of_t, t, ny, "r_of_t")
     Dd = _signal(dfun, t, loop.d.size, "d_of_t") if loop.d.size else np.zeros((t.size, 0))
-    out = np.empty((t.size, 2 * ny + nu))
-    Pd = np.array([_rate(p_of_t, tt, h) for tt in t]) if sched is None else sched.pdot
-    for j in range(t.size):
-        K = None if sched is None else tuple(M[j] for M in sched.mats)
-        _, _, Ccl, Dcl = _closed_loop(psys, result, loop, P[j], K=K)
-        out[j] = Ccl @ Z[j] + Dcl @ np.concatenate([R[j], Dd[j]])
+    Ccl, Dcl = loops.output_matrices(P, None if sched is None else tuple(sched.mats))
+    out = (Ccl @ Z[:, :, None] + Dcl @ np.concatenate([R, Dd], axis=1)[:, :, None])[:, :, 0]
     return {
         "t": t,
         "p": P,
