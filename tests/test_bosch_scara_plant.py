@@ -83,6 +83,23 @@ def test_link_inertia_from_the_robot_core():
     _assert_same(bosch_scara.joint_model(1, theta2=0.0), bosch_scara.joint_model(1, JL=jl0))
 
 
+def test_link_inertias_are_the_pointwise_link_inertias():
+    # one batched robot-core call per trajectory: the same numbers as pose by pose, to the bit
+    th = np.linspace(-0.3, 2.0, 37)
+    for joint in (1, 2):
+        np.testing.assert_array_equal(bosch_scara.link_inertias(joint, th),
+                                      [bosch_scara.link_inertia(joint, x) for x in th])
+    p = bosch_scara.lpv_theta2_trajectory(np.linspace(0.0, 6.0, 25))
+    one = [bosch_scara.lpv_theta2_trajectory([x])[0] for x in np.linspace(0.0, 6.0, 25)]
+    np.testing.assert_array_equal(p, one)
+    with pytest.raises(RobotModelError, match="finite angles"):
+        bosch_scara.link_inertias(1, [0.0, math.nan])
+    with pytest.raises(RobotModelError, match="1-D"):
+        bosch_scara.link_inertias(1, [[0.0]])
+    with pytest.raises(RobotModelError, match="joint must be 1 or 2"):
+        bosch_scara.link_inertias(3, [0.0])
+
+
 def test_spec_check_poles():
     """Joint-1 poles at J_L = 9.18: 0, −0.555, −4.70 ± 96.75j, −84.7, −1829 (docs/models §Checks).
 

@@ -21,13 +21,14 @@ from .model import (
     uncertain_elements,
     uncertain_joint_model,
 )
-from .parameters import Parameter, link_inertia, parameters
+from .parameters import Parameter, link_inertia, link_inertias, parameters
 
 __all__ = [
     "STATES",
     "Parameter",
     "joint_model",
     "link_inertia",
+    "link_inertias",
     "lpv_box",
     "lpv_joint_model",
     "lpv_parameter_trajectory",

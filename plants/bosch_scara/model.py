@@ -25,7 +25,7 @@ import numpy as np
 from robustctl.errors import RobotModelError
 from robustctl.uncertain import UMatrix, UncertainSystem, UReal, umat
 
-from .parameters import link_inertia, parameters
+from .parameters import link_inertia, link_inertias, parameters
 
 if TYPE_CHECKING:
     from robustctl.lpv import PolytopicSystem
@@ -312,7 +312,7 @@ def lpv_rate_bounds(speed: float = JOINT2_SPEED_LIMIT) -> np.ndarray:
     speed = _positive("speed", speed)
     th = _theta2_range()
     h = 1e-6
-    slope = [(1 / link_inertia(1, t + h) - 1 / link_inertia(1, t - h)) / (2 * h) for t in th]
+    slope = (1 / link_inertias(1, th + h) - 1 / link_inertias(1, th - h)) / (2 * h)
     nu1 = float(np.max(np.abs(slope))) * speed
     return np.array([nu1, parameters(1)["FvL"].range[1] * nu1])
 
@@ -335,5 +335,5 @@ def lpv_theta2_trajectory(t, *, speed: float = JOINT2_SPEED_LIMIT / 2) -> np.nda
         raise RobotModelError(f"t must be a finite 1-D array of times in s; got shape {t.shape}")
     w = 4 * speed / math.pi
     th = (math.pi / 4) * (1 - np.cos(w * t))
-    inv = np.array([1 / link_inertia(1, x) for x in th])
+    inv = 1 / link_inertias(1, th)
     return np.column_stack([inv, parameters(1)["FvL"].value * inv])

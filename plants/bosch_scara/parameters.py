@@ -14,9 +14,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 
+import numpy as np
+
 from robustctl.errors import RobotModelError
 
-__all__ = ["OVERRIDABLE", "Parameter", "link_inertia", "parameters"]
+__all__ = ["OVERRIDABLE", "Parameter", "link_inertia", "link_inertias", "parameters"]
 
 
 @dataclass(frozen=True)
@@ -155,8 +157,27 @@ def link_inertia(joint: int = 1, theta2: float | None = None) -> float:
     t = float(theta2)
     if not math.isfinite(t):
         raise RobotModelError(f"theta2 must be a finite angle in rad; got {theta2!r}")
-    M = _robot().inertia([0.0, t, 0.0])
-    return float(M[0, 0] if joint == 1 else M[1, 1])
+    return float(link_inertias(joint, [t])[0])
+
+
+def link_inertias(joint: int, theta2) -> np.ndarray:
+    """:func:`link_inertia` at every angle of ``theta2`` [rad], shape ``(N,)``, in one call.
+
+    The robot core evaluates all poses as one batch: a trajectory of θ2 costs one RNE pass
+    instead of one per pose.
+
+    Examples
+    --------
+    >>> link_inertias(1, [0.0, math.pi / 2]).round(9).tolist()
+    [10.9, 7.46]
+    """
+    joint = _check_joint(joint)
+    t = np.asarray(theta2, dtype=float)
+    if t.ndim != 1 or not np.all(np.isfinite(t)):
+        raise RobotModelError(f"theta2 must be a 1-D array of finite angles in rad; got {t!r}")
+    q = np.zeros((t.size, 3))
+    q[:, 1] = t
+    return _robot().inertia(q)[:, joint - 1, joint - 1]
 
 
 @lru_cache(maxsize=2)
