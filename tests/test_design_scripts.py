@@ -236,6 +236,9 @@ def test_lpv_script_designs_on_the_sections_box(tmp_path, monkeypatch, capsys):
     for module, calls in ((lpv, script), (section, design)):
         monkeypatch.setattr(module, "lpv_gamma_opt", lambda *a, **k: 1.0)
         monkeypatch.setattr(module, "lpv_hinfsyn", _recorder(calls))
+    # the section keeps each box's γ* as an LPVOptimum (its designs start from it)
+    monkeypatch.setattr(section, "lpv_optimum",
+                        lambda psys, nmeas, ncon: lpv.LPVOptimum(1.0, psys, nmeas, ncon, "", ()))
     _both_stop("lpv", section.run, tmp_path, monkeypatch)
     (g_script, a_script, _), (g_section, a_section, _) = script[0], design[0]
     assert a_script == a_section == (1, 1)

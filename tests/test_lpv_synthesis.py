@@ -246,3 +246,35 @@ def test_back_off_point_is_feasible_by_convexity():
     central = coupling(Rc, Sc)
     assert central > 0  # the central point is strictly feasible, with margin
     assert coupling(R, S) >= lam * central + (1 - lam) * coupling(R0, S0) - tol
+
+
+def test_design_from_a_given_optimum_is_the_design():
+    # lpv_optimum's coordinates and (R, S) are what lpv_hinfsyn solves for first: starting from
+    # them gives the same design to the bit (and gamma_opt is lpv_gamma_opt)
+    from robustctl.lpv import lpv_gamma_opt, lpv_optimum
+
+    rng = np.random.default_rng(4)
+    P0 = _random_plant(rng, 2)
+    verts = [ct.ss(np.asarray(P0.A) + d * np.eye(2), P0.B, P0.C, P0.D) for d in (-0.3, 0.3)]
+    psys = PolytopicSystem(verts, [[0.0], [1.0]])
+    opt = lpv_optimum(psys, 1, 1)
+    assert opt.gamma == lpv_gamma_opt(psys, 1, 1)
+    ref, got = lpv_hinfsyn(psys, 1, 1), lpv_hinfsyn(psys, 1, 1, optimum=opt)
+    assert (got.gamma, got.gamma_opt) == (ref.gamma, ref.gamma_opt)
+    for a, b in zip(ref.vertex_controllers, got.vertex_controllers, strict=True):
+        np.testing.assert_array_equal(system_matrix(a), system_matrix(b))
+
+
+def test_optimum_of_another_problem_is_refused():
+    from robustctl.lpv import lpv_optimum
+
+    P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]], D_REG)
+    psys = PolytopicSystem([P], [[0.0]])
+    opt = lpv_optimum(psys, 1, 1)
+    twin = PolytopicSystem([P], [[0.0]])  # equal data, another object: not checked, refused
+    for kwargs in ({"optimum": opt.gamma}, {"optimum": opt, "prefilter": ct.tf([1], [0.01, 1])},
+                   {"optimum": opt, "lyapunov": "affine", "rate_bounds": [1.0]}):
+        with pytest.raises(InvalidOptionError, match="optimum"):
+            lpv_hinfsyn(psys, 1, 1, **kwargs)
+    with pytest.raises(InvalidOptionError, match="another problem"):
+        lpv_hinfsyn(twin, 1, 1, optimum=opt)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import control as ct
 import numpy as np
@@ -14,7 +14,35 @@ from ._plant import closed_loop, partition
 from .gridded import GriddedSystem, on_same_points
 from .polytope import PolytopicSystem
 
-__all__ = ["LPVResult"]
+__all__ = ["LPVOptimum", "LPVResult"]
+
+
+@dataclass(frozen=True)
+class LPVOptimum:
+    """γ* of the polytopic synthesis LMIs of one plant (:func:`~robustctl.lpv.lpv_optimum`).
+
+    Holds the balanced state coordinates and the (R, S) the optimum was found in, so that
+    :func:`~robustctl.lpv.lpv_hinfsyn` given it (``optimum=``) starts from them instead of
+    solving the same SDPs again. It serves only the plant object it was computed for.
+
+    Attributes
+    ----------
+    gamma : float
+        γ* (what :func:`~robustctl.lpv.lpv_gamma_opt` returns).
+    plant : PolytopicSystem or GriddedSystem
+        The generalized plant.
+    nmeas, ncon : int
+        Measurements and controls.
+    solver : str
+        cvxpy solver used.
+    """
+
+    gamma: float
+    plant: PolytopicSystem | GriddedSystem
+    nmeas: int
+    ncon: int
+    solver: str
+    solution: tuple = field(repr=False)
 
 
 def _undo_d22(Om: np.ndarray, D22: np.ndarray, nk: int) -> tuple[np.ndarray, ...]:

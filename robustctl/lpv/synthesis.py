@@ -56,9 +56,9 @@ from ._plant import add_prefilter, closed_loop, partition, require_constant
 from ._reconstruct import explicit_controllers
 from .rate_bounded import rate_bounded_hinfsyn
 from .rate_result import RateBoundedResult
-from .result import LPVResult
+from .result import LPVOptimum, LPVResult
 
-__all__ = ["lpv_gamma_opt", "lpv_hinfsyn"]
+__all__ = ["lpv_gamma_opt", "lpv_hinfsyn", "lpv_optimum"]
 
 # R, S may grow to this multiple of their smallest achievable bound in the conditioning step.
 _BOUND_SLACK = 2.0
@@ -684,6 +684,7 @@ def lpv_hinfsyn(
     rate_bounds=None,
     grid=None,
     basis=None,
+    optimum: LPVOptimum | None = None,
     verbose: bool = False,
 ) -> LPVResult | RateBoundedResult:
     """Polytopic gain-scheduled H∞ synthesis (Apkarian & Gahinet 1995).
@@ -731,6 +732,10 @@ def lpv_hinfsyn(
         ``points`` (the box corners are added).
     basis : sequence of callable, optional
         ``f_k(p) -> float`` for ``lyapunov="basis"`` (Wu 1995; gradients by central differences).
+    optimum : LPVOptimum, optional
+        :func:`lpv_optimum` of this very plant object (same ``nmeas``, ``ncon``, ``solver``;
+        quadratic form, no prefilter): the design starts from its coordinates and (R, S)
+        instead of solving the γ-optimal SDPs again (the same numbers).
     verbose : bool
         One progress line per stage (SDP solve, balancing pass) on stderr (logger
         ``robustctl.lpv``).
@@ -765,6 +770,8 @@ def lpv_hinfsyn(
     (0.707, True)
     """
     psys = check_polytope(psys_generalized, "psys_generalized")
+    if optimum is not None:
+        _check_optimum(optimum, psys, nmeas, ncon, solver, lyapunov, prefilter)
     if lyapunov != "quadratic":
         if gamma is not None:
             raise InvalidOptionError(f"gamma= is not supported with lyapunov={lyapunov!r}; "
@@ -785,10 +792,14 @@ def lpv_hinfsyn(
     plant = psys if prefilter is None else add_prefilter(psys, prefilter, ncon)
     verts = partition(plant, nmeas, ncon)
     require_constant(verts, plant)
-    tsc, *optimum = _balanced_optimum(cp, name, verts, plant.params, verbose)
+    if optimum is None:
+        tsc, *solved = _balanced_optimum(cp, name, verts, plant.params, verbose)
+    else:
+        tsc, *solved = optimum.solution
+        _log(verbose, f"gamma* = {optimum.gamma:.6g} (given)")
     sverts = [v.scaled(tsc) for v in verts]
     gopt, rho, eps, (R, S, Xcl, oms, gams, cert, how) = _design(
-        cp, name, sverts, plant.params, gamma, backoff, optimum, verbose)
+        cp, name, sverts, plant.params, gamma, backoff, solved, verbose)
     if gamma is not None:
         how = f"at the given gamma = {gamma:.6g}: {how}"
     elif eps > 0:
@@ -825,6 +836,46 @@ def _result(plant, verts, tsc, R, S, Xcl, oms, gams, gopt, backoff, how, nmeas, 
     )
 
 
+def _check_optimum(optimum, psys, nmeas, ncon, solver, lyapunov, prefilter) -> None:
+    if not isinstance(optimum, LPVOptimum):
+        raise InvalidOptionError(f"optimum must be an LPVOptimum (lpv_optimum), got "
+                                 f"{type(optimum).__name__}")
+    if lyapunov != "quadratic" or prefilter is not None:
+        raise InvalidOptionError("optimum= is used only by the quadratic design without a "
+                                 "prefilter (it holds the quadratic gamma* of the plant itself)")
+    if (optimum.plant is not psys or (optimum.nmeas, optimum.ncon) != (nmeas, ncon)
+            or optimum.solver != cvx(solver)[1]):
+        raise InvalidOptionError(
+            "optimum= was computed for another problem: give lpv_optimum(psys, nmeas, ncon, "
+            "solver=...) of this plant object with the same nmeas, ncon and solver"
+        )
+
+
+def lpv_optimum(psys_generalized, nmeas: int, ncon: int, *,
+                solver: str = "CLARABEL") -> LPVOptimum:
+    """γ* of the polytopic synthesis LMIs, kept with the coordinates and (R, S) it was found in.
+
+    :func:`lpv_gamma_opt` is its ``gamma``; passing it to :func:`lpv_hinfsyn` (``optimum=``)
+    spares the design the same SDPs when γ* was needed first (to choose a box, say).
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from robustctl.lpv import PolytopicSystem
+    >>> P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]], [[0, 0], [0, 1], [1, 0]])
+    >>> psys = PolytopicSystem([P], [[0.0]])
+    >>> opt = lpv_optimum(psys, 1, 1)
+    >>> lpv_hinfsyn(psys, 1, 1, optimum=opt).gamma_opt == opt.gamma
+    True
+    """
+    psys = check_polytope(psys_generalized, "psys_generalized")
+    cp, name = cvx(solver)
+    verts = partition(psys, nmeas, ncon)
+    require_constant(verts, psys)
+    solution = _balanced_optimum(cp, name, verts, psys.params, False)
+    return LPVOptimum(float(solution[3]), psys, nmeas, ncon, name, solution)
+
+
 def lpv_gamma_opt(psys_generalized, nmeas: int, ncon: int, *, solver: str = "CLARABEL") -> float:
     """γ* of the polytopic synthesis LMIs alone (no controller is built).
 
@@ -840,8 +891,4 @@ def lpv_gamma_opt(psys_generalized, nmeas: int, ncon: int, *, solver: str = "CLA
     >>> round(lpv_gamma_opt(PolytopicSystem([P], [[0.0]]), 1, 1), 4)  # 1/sqrt(2)
     0.7071
     """
-    psys = check_polytope(psys_generalized, "psys_generalized")
-    cp, name = cvx(solver)
-    verts = partition(psys, nmeas, ncon)
-    require_constant(verts, psys)
-    return _balanced_optimum(cp, name, verts, psys.params, False)[3]
+    return lpv_optimum(psys_generalized, nmeas, ncon, solver=solver).solution[3]

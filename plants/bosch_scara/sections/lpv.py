@@ -38,7 +38,7 @@ from robustctl.lpv import (
     simulate_lpv,
     tracking_metrics,
 )
-from robustctl.lpv.synthesis import lpv_gamma_opt
+from robustctl.lpv.synthesis import lpv_gamma_opt, lpv_optimum
 from robustctl.norms import hinf_norm
 from robustctl.plotting import lpv_trajectory, step_family
 from robustctl.report.section import Comparison, SectionResult, section_logger
@@ -77,34 +77,45 @@ CAPTIONS = {
 _log = section_logger("lpv")
 
 
-def _gamma_scan(verbose: bool) -> tuple[float, float, float, dict[str, float]]:
-    """γ* at the centre, over the full box, and the largest shrink factor that keeps γ* low."""
+def _gamma_scan(verbose: bool) -> dict:
+    """γ* at the centre, over the full box, and the largest shrink factor that keeps γ* low.
+
+    Each box is kept with its :class:`~robustctl.lpv.LPVOptimum`: the designs on the chosen box
+    and on the full box start from it instead of solving the same SDPs again.
+    """
     full = lpv_joint_model(1)
     centre = PolytopicSystem([lpv_generalized_plant(lpv_joint(full.centre))], [full.centre],
                              full.names)
     g_centre = lpv_gamma_opt(centre, 1, 1)
-    g_full = lpv_gamma_opt(lpv_box_plants(1.0)[1], 1, 1)
-    _log(verbose, f"gamma*: centre {g_centre:.4g}, full box {g_full:.4g}")
-    scan = {}
+    whole = lpv_box_plants(1.0)
+    opt_full = lpv_optimum(whole[1], 1, 1)
+    _log(verbose, f"gamma*: centre {g_centre:.4g}, full box {opt_full.gamma:.4g}")
+    out = {"centre": g_centre, "full": opt_full.gamma, "full_box": (*whole, opt_full),
+           "by_scale": {}}
     for s in SCALES:
+        box = lpv_box_plants(s)
         try:
-            g = lpv_gamma_opt(lpv_box_plants(s)[1], 1, 1)
+            opt = lpv_optimum(box[1], 1, 1)
         except SolverError as exc:  # recorded, and the next (smaller) box is tried
-            scan[f"{s:g}"] = f"solver failure: {exc}"
+            out["by_scale"][f"{s:g}"] = f"solver failure: {exc}"
             _log(verbose, f"gamma* on the box shrunk to {s:g}: solver failure")
             continue
-        scan[f"{s:g}"] = g
-        _log(verbose, f"gamma* on the box shrunk to {s:g}: {g:.4g}")
-        if g <= GAMMA_GROWTH * g_centre:
-            return g_centre, g_full, s, scan
-    return g_centre, g_full, SCALES[-1], scan
+        out["by_scale"][f"{s:g}"] = opt.gamma
+        out["scale"], out["box"] = s, (*box, opt)
+        _log(verbose, f"gamma* on the box shrunk to {s:g}: {opt.gamma:.4g}")
+        if opt.gamma <= GAMMA_GROWTH * g_centre:
+            return out
+    if out.get("scale") != SCALES[-1]:  # the smallest box failed: designed from scratch
+        out["scale"], out["box"] = SCALES[-1], (*lpv_box_plants(SCALES[-1]), None)
+    return out
 
 
-def _full_box_attempt(quick: bool, verbose: bool) -> str:
+def _full_box_attempt(quick: bool, verbose: bool, full_box) -> str:
     if quick:
         return "not attempted in quick mode"
+    _, gen, opt = full_box
     try:
-        res = lpv_hinfsyn(lpv_box_plants(1.0)[1], 1, 1, verbose=verbose)
+        res = lpv_hinfsyn(gen, 1, 1, optimum=opt, verbose=verbose)
     except RobustCtlError as exc:
         return f"failed: {type(exc).__name__}: {exc}"
     return f"gamma = {res.gamma:.4g} ({res.conditioning})"
@@ -238,7 +249,7 @@ def _model_checks() -> dict:
 
 
 def _numbers(checks, scan, lti, res, lchk, sims, full_attempt) -> dict:
-    g_centre, g_full, s, gammas = scan
+    g_centre, g_full, s, gammas = scan["centre"], scan["full"], scan["scale"], scan["by_scale"]
     m, fm, lm = sims["metrics"], sims["frozen_metrics"], sims["lti_metrics"]
     return {
         **checks,
@@ -353,13 +364,13 @@ def run(*, quick: bool = False, verbose: bool = False) -> SectionResult:
     """Run the LPV study section (see the module docstring)."""
     checks = _model_checks()
     scan = _gamma_scan(verbose)
-    plant, gen = lpv_box_plants(scan[2])
-    res = lpv_hinfsyn(gen, 1, 1, verbose=verbose)
+    plant, gen, opt = scan["box"]
+    res = lpv_hinfsyn(gen, 1, 1, optimum=opt, verbose=verbose)
     _log(verbose, f"LPV design on the reduced box: gamma {res.gamma:.4g}")
     lchk = _lpv_checks(res, gen, 10 if quick else 50)
     lti = _lti_design(plant, verbose)
     sims = _simulations(plant, res, lti["K"], quick)
-    full_attempt = _full_box_attempt(quick, verbose)
+    full_attempt = _full_box_attempt(quick, verbose, scan["full_box"])
     nums = _numbers(checks, scan, lti, res, lchk, sims, full_attempt)
     nums.update(_rate_numbers(_rate_bounded(quick, verbose)))
     comps = _comparisons(nums)
