@@ -18,10 +18,12 @@ import robustctl as rc
 from robustctl import plotting
 from robustctl.stability import stability
 from robustctl_plants.bosch_scara.problems import (
+    CONSTANT_D_BACKOFF,
     HINF_RTOL,
     best_constant_scaling,
     closed_loops,
     delta_grid_points,
+    design_gamma,
     robust_problem,
 )
 
@@ -41,12 +43,16 @@ print(prob.note)
 
 # %%
 # Synthesis: the thesis's formulation minimises ‖F_l(P, K)‖∞ over all channels; the second
-# design scales the Δ channels by the best constant D = diag(1, d) (μ is unchanged by it).
+# design scales the Δ channels by the best constant D = diag(1, d) (μ is unchanged by it) and
+# takes the central controller 1 % above that problem's optimal γ (rounded up to 3 digits): at
+# the optimum itself this controller is ill-conditioned (see design_gamma).
+plain = rc.hinfsyn(prob.generalized, rtol=HINF_RTOL)
 D, _ = best_constant_scaling(prob)
-results = {"thesis formulation": rc.hinfsyn(prob.generalized, rtol=HINF_RTOL),
-           "constant D-scaling": rc.hinfsyn(prob.generalized.scale_uncertainty(D),
-                                            rtol=HINF_RTOL)}
-print(f"best constant scaling D = diag({D[0]:.4g}, {D[1]:.4g})")
+scaled = prob.generalized.scale_uncertainty(D)
+gamma_d = design_gamma(rc.hinfsyn(scaled, rtol=HINF_RTOL).gamma, CONSTANT_D_BACKOFF)
+results = {"thesis formulation": plain,
+           "constant D-scaling": rc.hinfsyn(scaled, gamma_range=(gamma_d, gamma_d))}
+print(f"best constant scaling D = diag({D[0]:.4g}, {D[1]:.4g}), design γ = {gamma_d:.3g}")
 
 # %%
 # Analysis on the true nominal plant and on every member of the δ grid: loop metrics,

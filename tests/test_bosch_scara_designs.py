@@ -98,3 +98,55 @@ def test_thesis_reduced_controller_is_the_printed_order_4_controller():
                                1e7 * np.array([-1.10885243042, -0.01072683827, -0.00008493253,
                                                -0.00000000012]), rtol=1e-12)
     assert float(K.D[0, 0]) == 0.00567015468
+
+
+@pytest.mark.parametrize(("opt", "backoff", "expected"), [
+    (4.2361031, 1e-2, 4.28), (4.2369504, 1e-2, 4.28), (0.98, 1e-2, 0.99), (123.4, 1e-3, 124.0),
+    (1.0, 1e-2, 1.01)])
+def test_design_gamma_is_the_backed_off_optimum_rounded_up_to_three_digits(opt, backoff,
+                                                                            expected):
+    from robustctl_plants.bosch_scara.problems import design_gamma
+
+    g = design_gamma(opt, backoff)
+    assert g == pytest.approx(expected, rel=1e-12)
+    assert g >= (1 + backoff) * opt * (1 - 1e-9)
+
+
+@pytest.mark.parametrize(("opt", "backoff"), [(0.0, 1e-2), (np.nan, 1e-2), (4.2, 0.0),
+                                              (np.inf, 1e-2)])
+def test_design_gamma_refuses_what_has_no_design(opt, backoff):
+    from robustctl.errors import DimensionError
+    from robustctl_plants.bosch_scara.problems import design_gamma
+
+    with pytest.raises(DimensionError, match="design_gamma"):
+        design_gamma(opt, backoff)
+
+
+def test_the_constant_d_design_is_well_conditioned_above_the_optimum():
+    # The γ-optimal central controller of the constant-D problem moved σ̄(N22) by 7 % when the
+    # scaling moved by 1e-9 (the bisection ends on another γ within its tolerance); at the
+    # report's design γ, 1 % above the optimum, the same perturbation moves it by 6e-6.
+    from robustctl import hinf_norm, hinfsyn
+    from robustctl_plants.bosch_scara.problems import (
+        CONSTANT_D_BACKOFF,
+        HINF_RTOL,
+        best_constant_scaling,
+        design_gamma,
+        robust_problem,
+    )
+
+    prob = robust_problem(1)
+    D, _ = best_constant_scaling(prob)
+    peaks, gammas = [], []
+    for eps in (0.0, 1e-9, -1e-9):
+        P = prob.generalized.scale_uncertainty([1.0, D[1] * (1 + eps)])
+        g = design_gamma(hinfsyn(P, rtol=HINF_RTOL).gamma, CONSTANT_D_BACKOFF)
+        res = hinfsyn(P, gamma_range=(g, g))
+        gammas.append(g)
+        peaks.append(hinf_norm(res.CL[2:, 2:]).value)
+        assert res.stable and res.verified_norm <= g
+    assert len(set(gammas)) == 1
+    assert max(peaks) - min(peaks) <= 5e-5 * max(peaks)
+    design = robust_hinf_design(scaling=D, backoff=CONSTANT_D_BACKOFF)
+    assert design.hinf.gamma == gammas[0]
+    assert hinf_norm(design.hinf.CL[2:, 2:]).value == pytest.approx(peaks[0], rel=1e-9)

@@ -38,6 +38,7 @@ from robustctl.uncertain import BlockStructure, UncertainSystem
 from .model import joint_model, uncertain_joint_model
 
 __all__ = [
+    "CONSTANT_D_BACKOFF",
     "DEFAULT_SHIFT",
     "HINF_RTOL",
     "ClosedLoops",
@@ -47,6 +48,7 @@ __all__ = [
     "best_constant_scaling",
     "closed_loops",
     "delta_grid_points",
+    "design_gamma",
     "mixsyn_design",
     "mixsyn_problem",
     "mixsyn_weight",
@@ -61,6 +63,8 @@ M_S, OMEGA_B, A_S = 1.5, 10.0, 1e-4  # thesis §4.6.1 (S&P Example 2.11 values)
 WU_ROBUST = 1e-2  # thesis §4.6.2
 #: γ tolerance of the study's H∞ syntheses (``hinfsyn(..., rtol=HINF_RTOL)``)
 HINF_RTOL = 1e-4
+#: The constant D-scaling design's γ lies this far above the optimum (:func:`design_gamma`)
+CONSTANT_D_BACKOFF = 1e-2
 
 
 def delta_grid_points(quick: bool) -> int:
@@ -414,11 +418,14 @@ def best_constant_scaling(prob: RobustProblem, *, bounds: tuple[float, float] = 
 
 def robust_hinf_design(joint: int = 1, *, integrator_shift: float | None = None,
                        scaling=None, rtol: float = HINF_RTOL,
-                       overrides: Mapping[str, float] | None = None) -> Design:
+                       overrides: Mapping[str, float] | None = None,
+                       backoff: float | None = None) -> Design:
     """Thesis §4.6.2: H-inf controller for the generalized plant of Fig. 4.17.
 
     Minimises ``‖F_l(P, K)‖∞`` over the whole plant (uncertainty channels included), as in the
-    thesis; the robust-stability/performance μ analysis is the μ section's.
+    thesis; the robust-stability/performance μ analysis is the μ section's. With ``backoff``
+    the controller is the central one at a fixed γ above the optimum instead: ``(1 + backoff)``
+    times the optimum, rounded up to 3 significant digits (:func:`design_gamma`).
 
     Parameters
     ----------
@@ -433,6 +440,9 @@ def robust_hinf_design(joint: int = 1, *, integrator_shift: float | None = None,
         γ tolerance.
     overrides : mapping of str to float, optional
         Fixed joint-model numbers replaced (see :func:`robust_problem`).
+    backoff : float, optional
+        ``> 0``: design at :func:`design_gamma` of the optimum (e.g. ``1e-2``, the constant
+        D-scaling design of the report). Default: the γ-optimal controller (within ``rtol``).
 
     Examples
     --------
@@ -453,4 +463,27 @@ def robust_hinf_design(joint: int = 1, *, integrator_shift: float | None = None,
         note += f"; Δ channels scaled by the constant D = diag({d}) (μ unchanged)"
         name = "robust H-inf, constant D-scaling"
     res = hinfsyn(plant, rtol=rtol)
+    if backoff is not None:
+        gamma = design_gamma(res.gamma, backoff)
+        res = hinfsyn(plant, gamma_range=(gamma, gamma))
+        note += (f"; central controller at γ = {gamma:.3g}, {100 * backoff:g} % or more above "
+                 "the optimum (rounded up to 3 digits)")
     return _analyse(name, res, joint_model(joint, overrides=overrides), note)
+
+
+def design_gamma(gamma_opt: float, backoff: float) -> float:
+    """``(1 + backoff) · gamma_opt`` rounded up to 3 significant digits: a fixed design γ.
+
+    The central H∞ controller near the optimal γ can be ill-conditioned: on the constant
+    D-scaled joint-1 problem, the γ-optimal design's σ̄(N22) moved by 7 % and its gain margin
+    by 20 % when the scaling moved by 1e-9 (the bisection then ends on another γ within its
+    tolerance), and between BLAS kernels. One percent above the optimum the controller is well
+    conditioned, and rounding makes the design γ itself the same wherever the optimum is found
+    within the bisection's tolerance (unless it lies that close to a rounding step).
+    """
+    if not (np.isfinite(gamma_opt) and gamma_opt > 0 and backoff > 0):
+        raise DimensionError(f"design_gamma needs gamma_opt > 0 and backoff > 0, got "
+                             f"{gamma_opt!r}, {backoff!r}")
+    target = (1.0 + backoff) * gamma_opt
+    step = 10.0 ** (np.floor(np.log10(target)) - 2)
+    return float(np.ceil(target / step - 1e-9) * step)

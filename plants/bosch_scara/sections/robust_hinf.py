@@ -22,6 +22,7 @@ from robustctl.report.section import Comparison, SectionResult, section_logger
 from robustctl.stability import stability
 from robustctl_plants.bosch_scara.designs import Designs
 from robustctl_plants.bosch_scara.problems import (
+    CONSTANT_D_BACKOFF,
     Design,
     best_constant_scaling,
     closed_loops,
@@ -234,7 +235,7 @@ def run(
     study = Designs() if context is None else context
     plain = study.robust_hinf()
     dscale, _ = best_constant_scaling(robust_problem(1))
-    scaled = robust_hinf_design(scaling=dscale)
+    scaled = robust_hinf_design(scaling=dscale, backoff=CONSTANT_D_BACKOFF)
     designs = {"thesis formulation": plain, "constant D-scaling": scaled}
     t = max((d.t for d in designs.values()), key=lambda x: x[-1])
     t = t[::4] if quick else t
