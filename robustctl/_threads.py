@@ -5,10 +5,11 @@ core, SLICOT and LAPACK calls on them spent most of their time in thread hand-of
 slower with two threads than with one on this 2-core machine (issue 4). :func:`single_blas_thread`
 limits BLAS to one thread for the duration of a block and restores the previous setting after.
 
-Vectorised stacks (one matrix per frequency) are split instead into a fixed number of chunks that
-run on threads of this process (:func:`map_chunks`): numpy's stacked LAPACK and matmul kernels
-release the GIL, and each thread's BLAS calls stay single-threaded. The chunks depend on the stack's
-size only, never on the number of threads, so every machine computes the same numbers.
+Vectorised stacks (one matrix per frequency) are split instead into chunks (:func:`stack_chunks`)
+that run on threads of this process (:func:`map_chunks`): numpy's stacked LAPACK and matmul
+kernels release the GIL, and each thread's BLAS calls stay single-threaded. The chunks depend on
+the stack's shape only, never on the number of threads, so every machine computes the same
+numbers.
 """
 
 from __future__ import annotations
@@ -21,8 +22,8 @@ from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from typing import ParamSpec, TypeVar
 
-__all__ = ["chunk_slices", "map_chunks", "single_blas_thread", "with_single_blas_thread",
-           "worker_threads"]
+__all__ = ["chunk_slices", "map_chunks", "single_blas_thread", "stack_chunks",
+           "with_single_blas_thread", "worker_threads"]
 
 P = ParamSpec("P")
 R = TypeVar("R")
@@ -94,6 +95,20 @@ def chunk_slices(n: int, size: int) -> list[slice]:
     k = max(n // max(int(size), 1), 1)
     edges = [round(i * n / k) for i in range(k + 1)]
     return [slice(a, b) for a, b in itertools.pairwise(edges)]
+
+
+# A chunk of a stack of n×n matrices holds at least _STACK_ROWS of them, and enough that its
+# stacked kernels (about rows·n³ flops per step) outweigh the Python overhead of one optimisation
+# step: in a report worker, on one thread, every extra chunk pays that overhead again. SCARA-size
+# matrices (n ≤ 8) stay in one piece up to 780 frequencies; 18×18 ones are cut every ~69.
+_STACK_ROWS = 64
+_STACK_WORK = 400_000
+
+
+def stack_chunks(n: int, size: int) -> list[slice]:
+    """The chunks of a stack of ``n`` matrices of size ``size`` (see :func:`chunk_slices`)."""
+    rows = max(_STACK_ROWS, -(-_STACK_WORK // max(int(size), 1) ** 3))
+    return chunk_slices(n, rows)
 
 
 def map_chunks(func: Callable[[slice], R], chunks: Sequence[slice]) -> list[R]:

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from robustctl._threads import chunk_slices, map_chunks, worker_threads
+from robustctl import _threads
+from robustctl._threads import chunk_slices, map_chunks, stack_chunks, worker_threads
 from robustctl.mu import upper as _upper
 from robustctl.mu.layout import layout_of
 from robustctl.uncertain import BlockStructure
@@ -20,6 +21,14 @@ def test_chunk_slices_cover_the_rows_in_order(n, size):
     assert len(chunks) == max(n // size, 1)
     lengths = [c.stop - c.start for c in chunks]
     assert max(lengths) - min(lengths) <= 1
+
+
+def test_small_matrices_stay_in_one_chunk_large_ones_are_cut():
+    # one chunk costs the per-step overhead once: SCARA-size stacks are not cut
+    assert len(stack_chunks(500, 6)) == 1
+    assert len(stack_chunks(780, 8)) == 1
+    assert len(stack_chunks(300, 18)) == 4
+    assert len(stack_chunks(127, 40)) == 1
 
 
 def test_worker_threads_reads_the_environment(monkeypatch):
@@ -49,8 +58,10 @@ def _mixed_stack(n, seed=0):
 
 @pytest.mark.parametrize("newton", [False, True])
 def test_upper_bound_is_the_same_on_one_thread_and_two(monkeypatch, newton):
-    # 130 matrices: two chunks of 65; the chunks depend on the stack only, so the bound and
-    # scalings are bit for bit those of the chunks solved one after the other
+    # 130 matrices: two chunks of 65 (4×4 matrices are cut here only because the work floor is
+    # lifted); the chunks depend on the stack only, so the bound and scalings are bit for bit
+    # those of the chunks solved one after the other
+    monkeypatch.setattr(_threads, "_STACK_WORK", 0)
     layout, M = _mixed_stack(130)
     monkeypatch.setenv("ROBUSTCTL_THREADS", "1")
     one = _upper.upper_bound(layout, M, newton=newton)
@@ -68,12 +79,13 @@ def test_lower_bound_is_that_of_one_pass_over_the_stack(monkeypatch, structure):
     # bounds and perturbations of the stack in one piece, bit for bit
     from robustctl.mu import lower as _lower
 
+    monkeypatch.setattr(_threads, "_STACK_WORK", 0)
     layout, M = _mixed_stack(140, seed=3)
     if structure == "complex":
         layout = layout_of(BlockStructure([("complex", 1), ("complex", 1), ("full", 2, 2)]))
     monkeypatch.setenv("ROBUSTCTL_THREADS", "2")
     chunked = _lower.lower_bound(layout, M, rng=np.random.default_rng(1), restarts=3)
-    monkeypatch.setattr(_lower, "_CHUNK", 10**6)
+    monkeypatch.setattr(_threads, "_STACK_ROWS", 10**6)
     whole = _lower.lower_bound(layout, M, rng=np.random.default_rng(1), restarts=3)
     assert np.array_equal(chunked.lower, whole.lower)
     assert np.array_equal(chunked.pool_delta, whole.pool_delta)

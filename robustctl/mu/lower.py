@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._threads import chunk_slices, map_chunks
+from .._threads import map_chunks, stack_chunks
 from .layout import Layout
 
 __all__ = ["LowerSolution", "lower_bound", "polish"]
@@ -252,9 +252,9 @@ def lower_bound(
     """Best certified lower bound over the power-iteration starts (``restarts`` random ones plus
     ``starts`` = (b, w)) and, with real blocks, ``samples`` random structured starts.
 
-    Every random number is drawn first, for the whole stack; a stack of ``2·_CHUNK`` matrices or
-    more is then bounded in chunks on the threads of :func:`robustctl._threads.map_chunks`, with
-    the numbers of one pass over the stack.
+    Every random number is drawn first, for the whole stack; a long stack of large matrices is
+    then bounded in chunks (:func:`robustctl._threads.stack_chunks`) on the threads of
+    :func:`robustctl._threads.map_chunks`, with the numbers of one pass over the stack.
     """
     N = M.shape[0]
     unit = np.linalg.norm(M, ord=2, axis=(1, 2))
@@ -297,14 +297,11 @@ def lower_bound(
         return (np.take_along_axis(lower, order, axis=1),
                 np.take_along_axis(delta, order[:, :, None, None], axis=1))
 
-    parts = map_chunks(bound, chunk_slices(N, _CHUNK))
+    parts = map_chunks(bound, stack_chunks(N, max(M.shape[1:])))
     lower = np.concatenate([p[0] for p in parts]) * unit[:, None]
     delta = np.concatenate([p[1] for p in parts]) / unit[:, None, None, None]
     return LowerSolution(lower=lower[:, 0], delta=delta[:, 0], pool_lower=lower, pool_delta=delta)
 
-
-# Rows per chunk of a threaded lower bound (each row runs several starts).
-_CHUNK = 64
 
 
 def _mixed_candidates(layout, M, Q, keep, draws):

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._threads import chunk_slices, map_chunks
+from .._threads import map_chunks, stack_chunks
 from ._smooth import _STEP_TIERS, _objective, _scaled, _value
 from .layout import Layout
 
@@ -233,11 +233,12 @@ def upper_bound(
     stages and the polish (kept per matrix only where it lowers λ_max); without diagonal
     scalings ``newton`` has no effect. Either way the bound is λ_max at the returned scalings.
 
-    A stack of ``2·_CHUNK`` matrices or more is solved in chunks of about ``_CHUNK`` on the
-    threads of :func:`robustctl._threads.map_chunks` (the chunks depend on N only).
+    A long stack of large matrices is solved in chunks on the threads of
+    :func:`robustctl._threads.map_chunks` (:func:`robustctl._threads.stack_chunks`: the chunks
+    depend on the stack's shape only).
     """
     theta0 = None if theta0 is None else np.asarray(theta0, dtype=float)
-    chunks = chunk_slices(M.shape[0], _CHUNK)
+    chunks = stack_chunks(M.shape[0], max(M.shape[1:]))
     if len(chunks) == 1:
         return _upper_bound_stack(layout, M, theta0, warm, max_iter, polish, newton)
     parts = map_chunks(
@@ -248,10 +249,6 @@ def upper_bound(
     return UpperSolution(*(np.concatenate([getattr(s, f) for s in parts])
                            for f in ("upper", "theta", "g_scale", "top")))
 
-
-# Rows per chunk of a threaded solve: large enough that numpy's stacked kernels (which release the
-# GIL) dominate the Python overhead of each optimisation step.
-_CHUNK = 64
 
 
 def _upper_bound_stack(layout, M, theta0, warm, max_iter, polish, newton) -> UpperSolution:
