@@ -273,7 +273,7 @@ def lower_bound(
     pick = scale = None
     if real and extra:
         # random Q among every start (power iterates and samples) at log-uniform scales in
-        # [0.1, 100]/σ̄(M), see _mixed_candidates
+        # [0.1, 100]/σ̄(M) (M has σ̄ = 1 here), see _mixed_candidates
         total = R + (0 if sampled is None else samples)
         pick = rng.integers(0, total, size=(N, extra))
         scale = (10.0 ** rng.uniform(-1.0, 2.0, size=N * extra)).reshape(N, extra)
@@ -331,7 +331,7 @@ def _mixed_candidates(layout, M, Q, keep, draws):
     if draws is not None:
         pick, scale = draws
         extra = pick.shape[1]
-        pick = pick + np.arange(N)[:, None] * R  # M has σ̄ = 1 here
+        pick = pick + np.arange(N)[:, None] * R
         starts = np.concatenate(
             [
                 starts.reshape(N, keep, *starts.shape[1:]),
