@@ -478,8 +478,9 @@ def design_gamma(gamma_opt: float, backoff: float) -> float:
     D-scaled joint-1 problem, the γ-optimal design's σ̄(N22) moved by 7 % and its gain margin
     by 14 % when the scaling moved by 1e-9 (the bisection then ends on another γ within its
     tolerance), and its gain margin by 20 % between BLAS kernels. One percent above the optimum
-    they move by 6e-6 and 1.2e-3 (tests/test_bosch_scara_designs.py), and rounding makes the design γ itself the same wherever the optimum is found
-    within the bisection's tolerance (unless it lies that close to a rounding step).
+    they move by 6e-6 and 1.2e-3 (tests/test_bosch_scara_designs.py), and rounding makes the
+    design γ itself the same wherever the optimum is found within the bisection's tolerance
+    (unless it lies that close to a rounding step).
     """
     if not (np.isfinite(gamma_opt) and gamma_opt > 0 and backoff > 0):
         raise DimensionError(f"design_gamma needs gamma_opt > 0 and backoff > 0, got "
