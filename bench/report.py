@@ -11,7 +11,8 @@ speed-up has to come from. With ``--serial`` each build also runs in one process
 (``--jobs 1``, the baseline of the parallel section groups), and the ratio of the two is
 printed. The per-section times of a parallel build are those of its worker processes. Load on
 the machine moves these numbers: run it on a quiet machine
-(``farm-bench -n 3 --timeout 3600 -- python bench/report.py --quick-only`` gives medians).
+(run it three times, e.g. ``for i in 1 2 3; do python bench/report.py --quick-only; done``,
+and quote the medians).
 """
 
 from __future__ import annotations
