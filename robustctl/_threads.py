@@ -99,8 +99,9 @@ def chunk_slices(n: int, size: int) -> list[slice]:
 
 # A chunk of a stack of n×n matrices holds at least _STACK_ROWS of them, and enough that its
 # stacked kernels (about rows·n³ flops per step) outweigh the Python overhead of one optimisation
-# step: in a report worker, on one thread, every extra chunk pays that overhead again. SCARA-size
-# matrices (n ≤ 8) stay in one piece up to 780 frequencies; 18×18 ones are cut every ~69.
+# step: in a report worker, on one thread, every extra chunk pays that overhead again. A stack is
+# cut only when it holds two chunks: 8×8 matrices stay in one piece up to 1563 frequencies, 18×18
+# ones are cut every ~69 (300 frequencies: 4 chunks of 75).
 _STACK_ROWS = 64
 _STACK_WORK = 400_000
 

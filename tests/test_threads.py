@@ -26,7 +26,8 @@ def test_chunk_slices_cover_the_rows_in_order(n, size):
 def test_small_matrices_stay_in_one_chunk_large_ones_are_cut():
     # one chunk costs the per-step overhead once: SCARA-size stacks are not cut
     assert len(stack_chunks(500, 6)) == 1
-    assert len(stack_chunks(780, 8)) == 1
+    assert len(stack_chunks(1563, 8)) == 1
+    assert len(stack_chunks(1564, 8)) == 2
     assert len(stack_chunks(300, 18)) == 4
     assert len(stack_chunks(127, 40)) == 1
 
