@@ -83,7 +83,6 @@ class _Schedule:
     """
 
     def __init__(self, result, P: np.ndarray, pdot: np.ndarray, t: np.ndarray):
-        self.pdot = pdot
         self.t = t
         self.mats = list(result.controllers_along(P, pdot))
         # the four matrices side by side, so that one interpolation serves them all
@@ -140,10 +139,14 @@ def _hstack(blocks, lead: tuple[int, ...]) -> np.ndarray:
 
 
 def _closed_loop(
-    psys: PolytopicSystem | GriddedSystem, result, loop: _Loop, p, pdot=None, K=None
+    psys: PolytopicSystem | GriddedSystem, result, loop: _Loop, p, pdot=None, K=None, S=None
 ):
-    """``(A_cl, B_cl, C_cl, D_cl)`` of the frozen loop: inputs (r, d), outputs (y, u, e)."""
-    A, Bu, Bd, C, Du, Dd = _blocks(psys, loop, psys.system_matrix_at(p))
+    """``(A_cl, B_cl, C_cl, D_cl)`` of the frozen loop: inputs (r, d), outputs (y, u, e).
+
+    ``S``: the plant's system matrix at ``p`` when the caller has it already.
+    """
+    S = psys.system_matrix_at(p) if S is None else S
+    A, Bu, Bd, C, Du, Dd = _blocks(psys, loop, S)
     K = _controller(result, p, pdot) if K is None else K
     Ak, Bk = K[0], K[1]
     n = A.shape[0]
@@ -204,7 +207,7 @@ class _FrozenLoops:
             K = (self.result.controller_from_coordinates(alpha) if self.shared
                  else self.result.controller_matrices(p))
         if not self.proper:
-            Acl, Bcl, _, _ = _closed_loop(self.psys, self.result, self.loop, p, K=K)
+            Acl, Bcl, _, _ = _closed_loop(self.psys, self.result, self.loop, p, K=K, S=S)
             return Acl, Bcl
         A, Bu, Bd, C, _, Dd = self._plant(S)
         Ak, Bk, Ck, Dk = K

@@ -56,11 +56,9 @@ def inertial_parameters(robot: Robot) -> np.ndarray:
     return np.array(out, dtype=float).ravel()
 
 
-# np.array of equal-shape components instead of np.stack (the same values): on the one-pose
-# batches of a simulation step np.stack's argument checks cost more than the arithmetic
-
-
 def _cross(a, b):
+    # np.array of equal-shape components instead of np.stack (the same values): on the one-pose
+    # batches of a simulation step np.stack's argument checks cost more than the arithmetic
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
                      a[0] * b[1] - a[1] * b[0]])
 
